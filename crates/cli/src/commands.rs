@@ -1,0 +1,451 @@
+//! One function per subcommand.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use serde::Serialize;
+use tracksim_scene::{Scene, Side};
+use tracksim_statics::{DesignTarget, stiffness};
+
+use crate::output::{self, Table};
+use crate::scenes;
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Scene file (default: the embedded paper vehicle).
+    pub scene: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct StaticsArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    /// One JSON object on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct DesignArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    /// Target clearance under the belly, m (default: vehicle.hull.clearance_m).
+    #[arg(long)]
+    pub clearance_m: Option<f64>,
+    /// Target wheel loads, N, comma separated: one per station of a side (both sides), or one per
+    /// station (left from the front, then right). Without it: the smallest change of the free angles.
+    #[arg(long, value_delimiter = ',', num_args = 1..)]
+    pub target_loads_n: Option<Vec<f64>>,
+    /// Write the scene with the new free angles here (comments and layout kept).
+    #[arg(long)]
+    pub write: Option<PathBuf>,
+    /// One JSON object on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct StiffnessArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    /// Arm-angle step of the table, degrees.
+    #[arg(long, default_value_t = 5.0)]
+    pub step_deg: f64,
+    /// Only this station (`L3`, `R1`).
+    #[arg(long)]
+    pub station: Option<String>,
+    /// One JSON object on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn print_json(value: &impl Serialize) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    serde_json::to_writer_pretty(&mut out, value)?;
+    writeln!(out)?;
+    Ok(())
+}
+
+fn solve(scene: &Scene) -> Result<tracksim_statics::Equilibrium> {
+    tracksim_statics::solve(&scene.vehicle)
+        .with_context(|| format!("{}: statics", scene.source.path))
+}
+
+pub fn run(a: RunArgs) -> Result<()> {
+    let scene = scenes::load(a.scene.as_deref())?;
+    let eq = solve(&scene)?;
+    print!("{}", output::statics_table(&scene, &eq));
+    Ok(())
+}
+
+pub fn check(a: CheckArgs) -> Result<()> {
+    let scene = scenes::load(Some(&a.scene))?;
+    let eq = solve(&scene)?;
+    println!(
+        "{}: ok: {} stations, {} kg, static clearance {:.3} m, pitch {:+.3}°, roll {:+.3}°{}",
+        scene.source.path,
+        scene.vehicle.stations.len(),
+        (scene.vehicle.mass_kg()).round(),
+        eq.pose.clearance_m,
+        eq.pose.pitch_rad.to_degrees(),
+        eq.pose.roll_rad.to_degrees(),
+        if scene.track.is_some() {
+            ", with a track"
+        } else {
+            ""
+        }
+    );
+    Ok(())
+}
+
+pub fn statics(a: StaticsArgs) -> Result<()> {
+    let scene = scenes::load(Some(&a.scene))?;
+    let eq = solve(&scene)?;
+    if a.json {
+        print_json(&output::statics_json(&scene, &eq))
+    } else {
+        print!("{}", output::statics_table(&scene, &eq));
+        Ok(())
+    }
+}
+
+#[derive(Serialize)]
+struct DesignJson {
+    scene: String,
+    clearance_m: f64,
+    mode: &'static str,
+    implied_hull_cg_x_m: Option<f64>,
+    stations: Vec<DesignStationJson>,
+    statics: output::StaticsJson,
+    written: Option<String>,
+}
+
+#[derive(Serialize)]
+struct DesignStationJson {
+    side: &'static str,
+    index: usize,
+    beta_deg: f64,
+    beta0_before_deg: f64,
+    beta0_deg: f64,
+    load_n: f64,
+    load_correction_n: f64,
+}
+
+pub fn design(a: DesignArgs) -> Result<()> {
+    let scene = scenes::load(Some(&a.scene))?;
+    let clearance = match a.clearance_m.or(scene.vehicle.hull.design_clearance_m) {
+        Some(c) if c.is_finite() && c > 0.0 => c,
+        Some(c) => bail!("--clearance-m: must be a positive number of metres, got {c}"),
+        None => bail!(
+            "{}: no target clearance: give --clearance-m or set vehicle.hull.clearance_m",
+            scene.source.path
+        ),
+    };
+    let target = match &a.target_loads_n {
+        Some(q) => DesignTarget::Loads(q.clone()),
+        None => DesignTarget::Automatic,
+    };
+    let d = tracksim_statics::design(&scene.vehicle, clearance, &target)
+        .with_context(|| format!("{}: design", scene.source.path))?;
+    let mut designed = scene.clone();
+    designed.vehicle = d.vehicle.clone();
+    let written = match &a.write {
+        Some(out) => {
+            write_free_angles(&scene, &d.free_angles_rad, out)?;
+            Some(out.display().to_string())
+        }
+        None => None,
+    };
+    let eq = &d.equilibrium;
+    if a.json {
+        return print_json(&DesignJson {
+            scene: scene.name.clone(),
+            clearance_m: clearance,
+            mode: match target {
+                DesignTarget::Automatic => "automatic",
+                DesignTarget::Loads(_) => "target_loads",
+            },
+            implied_hull_cg_x_m: d.implied_hull_cg_x_m,
+            stations: scene
+                .vehicle
+                .stations
+                .iter()
+                .enumerate()
+                .map(|(i, st)| DesignStationJson {
+                    side: st.side.name(),
+                    index: st.index,
+                    beta_deg: eq.stations[i].beta_rad.to_degrees(),
+                    beta0_before_deg: d.free_angles_rad[i].0.to_degrees(),
+                    beta0_deg: d.free_angles_rad[i].1.to_degrees(),
+                    load_n: d.design_loads_n[i],
+                    load_correction_n: d.load_correction_n[i],
+                })
+                .collect(),
+            statics: output::statics_json(&designed, eq),
+            written,
+        });
+    }
+    println!(
+        "design of {} for a level hull at a clearance of {clearance} m ({})",
+        scene.source.path,
+        match target {
+            DesignTarget::Automatic => "smallest change of the free angles from the scene's",
+            DesignTarget::Loads(_) => "target loads",
+        }
+    );
+    let mut t = Table::new(&[
+        "station",
+        "beta_deg",
+        "beta0_was",
+        "beta0_deg",
+        "change_deg",
+        "load_N",
+        "correction_N",
+    ]);
+    for (i, st) in scene.vehicle.stations.iter().enumerate() {
+        let (was, now) = d.free_angles_rad[i];
+        t.row(vec![
+            st.label(),
+            format!("{:.4}", eq.stations[i].beta_rad.to_degrees()),
+            format!("{:.4}", was.to_degrees()),
+            format!("{:.6}", now.to_degrees()),
+            format!("{:+.4}", (now - was).to_degrees()),
+            format!("{:.0}", d.design_loads_n[i]),
+            format!("{:+.1}", d.load_correction_n[i]),
+        ]);
+    }
+    print!("{}", t.render());
+    if let Some(x) = d.implied_hull_cg_x_m {
+        println!(
+            "the target loads balance unchanged with the hull's centre of gravity at x = {x:.4} m (the scene has {:.4} m)",
+            scene.vehicle.hull.cg_m.x
+        );
+    }
+    println!(
+        "check by statics: clearance {:.6} m, pitch {:+.2e}°, roll {:+.2e}°",
+        eq.pose.clearance_m,
+        eq.pose.pitch_rad.to_degrees(),
+        eq.pose.roll_rad.to_degrees()
+    );
+    if let Some(w) = written {
+        println!("wrote {w}");
+    }
+    Ok(())
+}
+
+/// Rewrite `free_angle_deg` of every station in the scene's own text (comments kept), then write
+/// the file whole: to a temporary name beside it, renamed into place.
+fn write_free_angles(scene: &Scene, angles: &[(f64, f64)], out: &Path) -> Result<()> {
+    let mut doc: toml_edit::DocumentMut = scene
+        .source
+        .text
+        .parse()
+        .with_context(|| format!("{}: re-reading the scene", scene.source.path))?;
+    let round = |rad: f64| (rad.to_degrees() * 1e6).round() / 1e6;
+    let left: Vec<f64> = scene
+        .vehicle
+        .stations
+        .iter()
+        .zip(angles)
+        .filter(|(s, _)| s.side == Side::Left)
+        .map(|(_, a)| round(a.1))
+        .collect();
+    let right: Vec<f64> = scene
+        .vehicle
+        .stations
+        .iter()
+        .zip(angles)
+        .filter(|(s, _)| s.side == Side::Right)
+        .map(|(_, a)| round(a.1))
+        .collect();
+    let vehicle = doc["vehicle"]
+        .as_table_mut()
+        .context("scene has no [vehicle] table")?;
+    let mirrored = !vehicle.contains_key("right");
+    if mirrored && left.iter().zip(&right).any(|(l, r)| (l - r).abs() > 1e-6) {
+        bail!(
+            "the designed free angles differ between the sides, but {} mirrors the left side: give [[vehicle.right]] explicitly to write them",
+            scene.source.path
+        );
+    }
+    let mut set = |side: &str, values: &[f64]| -> Result<()> {
+        let arr = vehicle
+            .get_mut(side)
+            .and_then(|i| i.as_array_of_tables_mut())
+            .with_context(|| format!("vehicle.{side} is not an array of tables"))?;
+        for (t, v) in arr.iter_mut().zip(values) {
+            t["free_angle_deg"] = toml_edit::value(*v);
+        }
+        Ok(())
+    };
+    set("left", &left)?;
+    if !mirrored {
+        set("right", &right)?;
+    }
+    write_whole(out, doc.to_string().as_bytes())
+}
+
+/// Write a file whole or not at all: a temporary file in the same directory, then a rename.
+pub fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .with_context(|| format!("{}: not a file path", path.display()))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("renaming {} to {}", tmp.display(), path.display())
+    })
+}
+
+#[derive(Serialize)]
+struct StiffnessJson {
+    scene: String,
+    rolling_resistance_coefficient: f64,
+    stations: Vec<StiffnessStationJson>,
+}
+
+#[derive(Serialize)]
+struct StiffnessStationJson {
+    side: &'static str,
+    index: usize,
+    unit: &'static str,
+    static_beta_deg: f64,
+    beta0_deg: f64,
+    static_stiffness_n_per_m: f64,
+    points: Vec<StiffnessPointJson>,
+}
+
+#[derive(Serialize)]
+struct StiffnessPointJson {
+    beta_deg: f64,
+    /// Eq (2), the torsion bar's secant stiffness with rolling resistance f.
+    c_eq2_n_per_m: f64,
+    /// Eq (3), without rolling resistance.
+    c_eq3_n_per_m: f64,
+    /// Eq (5), c/c_s.
+    c_ratio: f64,
+    /// Tangent wheel rate of the whole unit.
+    wheel_rate_n_per_m: f64,
+    /// Tangent rate over its static value.
+    wheel_rate_ratio: f64,
+    /// Spring share of the wheel load on a level hull.
+    spring_load_n: f64,
+}
+
+pub fn stiffness(a: StiffnessArgs) -> Result<()> {
+    if !(a.step_deg.is_finite() && a.step_deg > 0.0) {
+        bail!(
+            "--step-deg: must be a positive number of degrees, got {}",
+            a.step_deg
+        );
+    }
+    let scene = scenes::load(Some(&a.scene))?;
+    let eq = solve(&scene)?;
+    let f = scene.vehicle.rolling_resistance_coefficient;
+    let mut stations = Vec::new();
+    for (st, l) in scene.vehicle.stations.iter().zip(&eq.stations) {
+        if a.station
+            .as_deref()
+            .is_some_and(|s| !s.eq_ignore_ascii_case(&st.label()))
+        {
+            continue;
+        }
+        let bs = l.beta_rad;
+        let rate_s = stiffness::wheel_rate_n_per_m(st, bs);
+        let mut points = Vec::new();
+        let (lo, hi) = (
+            st.arm.bump_stop_rad.to_degrees(),
+            st.arm.rebound_stop_rad.to_degrees(),
+        );
+        let mut beta_deg = (lo / a.step_deg).ceil() * a.step_deg;
+        while beta_deg <= hi + 1e-9 {
+            let b = beta_deg.to_radians();
+            let rate = stiffness::wheel_rate_n_per_m(st, b);
+            points.push(StiffnessPointJson {
+                beta_deg,
+                c_eq2_n_per_m: stiffness::torsion_bar_stiffness_n_per_m(st, b, f),
+                c_eq3_n_per_m: stiffness::torsion_bar_stiffness_no_rolling_n_per_m(st, b),
+                c_ratio: stiffness::stiffness_ratio(st, b, bs),
+                wheel_rate_n_per_m: rate,
+                wheel_rate_ratio: rate / rate_s,
+                spring_load_n: stiffness::spring_load_n(st, b),
+            });
+            beta_deg += a.step_deg;
+        }
+        stations.push(StiffnessStationJson {
+            side: st.side.name(),
+            index: st.index,
+            unit: st.spring.kind(),
+            static_beta_deg: bs.to_degrees(),
+            beta0_deg: st.spring.bar().free_angle_rad.to_degrees(),
+            static_stiffness_n_per_m: l.secant_stiffness_n_per_m.unwrap_or(rate_s),
+            points,
+        });
+    }
+    if let Some(s) = &a.station
+        && stations.is_empty()
+    {
+        bail!("--station {s}: no such station (stations are named L1..Ln and R1..Rn)");
+    }
+    if a.json {
+        return print_json(&StiffnessJson {
+            scene: scene.name.clone(),
+            rolling_resistance_coefficient: f,
+            stations,
+        });
+    }
+    println!(
+        "road-arm stiffness of {} (c: the torsion bar's secant stiffness, eq 2 with f = {f}, eq 3 with f = 0; c/c_s: eq 5; rate: tangent dQ/dw of the whole unit)",
+        scene.source.path
+    );
+    for s in &stations {
+        println!(
+            "\n{}{} ({}): static β_s = {:.3}°, β0 = {:.3}°, c_s = {:.0} N/m",
+            if s.side == "left" { 'L' } else { 'R' },
+            s.index,
+            s.unit,
+            s.static_beta_deg,
+            s.beta0_deg,
+            s.static_stiffness_n_per_m
+        );
+        let mut t = Table::new(&[
+            "beta_deg",
+            "c_eq2_N/m",
+            "c_eq3_N/m",
+            "c/c_s",
+            "rate_N/m",
+            "rate/rate_s",
+            "spring_load_N",
+        ]);
+        for p in &s.points {
+            t.row(vec![
+                format!("{:.1}", p.beta_deg),
+                format!("{:.0}", p.c_eq2_n_per_m),
+                format!("{:.0}", p.c_eq3_n_per_m),
+                format!("{:.4}", p.c_ratio),
+                format!("{:.0}", p.wheel_rate_n_per_m),
+                format!("{:.4}", p.wheel_rate_ratio),
+                format!("{:.0}", p.spring_load_n),
+            ]);
+        }
+        print!("{}", t.render());
+    }
+    Ok(())
+}

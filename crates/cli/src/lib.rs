@@ -1,0 +1,55 @@
+//! The `tracksim` command line: argument parsing (clap), the commands, their tables and their JSON.
+//! Every command returns `anyhow::Result`; [`main`] is the one place that prints an error and picks
+//! the exit code (0 success, 1 failure; clap's own usage errors exit 2).
+
+mod commands;
+mod output;
+mod scenes;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Rigid multibody simulator of tracked vehicles: road-wheel loads and track-pad pressures at rest.
+#[derive(Parser, Debug)]
+#[command(name = "tracksim", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// The main job on a scene (the paper vehicle when none is given): for now its analytic statics.
+    Run(commands::RunArgs),
+    /// Load and validate a scene, and check that it has a static equilibrium.
+    Check(commands::CheckArgs),
+    /// Analytic static equilibrium: arm angles, wheel loads, hull pose.
+    Statics(commands::StaticsArgs),
+    /// Find the torsion-bar free angles that hold the hull level at a clearance.
+    Design(commands::DesignArgs),
+    /// Road-arm stiffness against arm angle for every station (eq 2, 3, 5; Figure 4).
+    Stiffness(commands::StiffnessArgs),
+}
+
+/// Parse the arguments, run the command, print any error with its causes, and give the exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(a) => commands::run(a),
+        Command::Check(a) => commands::check(a),
+        Command::Statics(a) => commands::statics(a),
+        Command::Design(a) => commands::design(a),
+        Command::Stiffness(a) => commands::stiffness(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}

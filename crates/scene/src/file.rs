@@ -1,0 +1,344 @@
+//! The scene file as written: serde types in the file's units (degrees, kN, MPa, litres), every key
+//! named with its unit. Unknown keys are errors. [`crate::resolve`] turns these into the model.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// A whole scene file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    pub name: Option<String>,
+    pub description: Option<String>,
+    pub vehicle: VehicleFile,
+    pub track: Option<TrackFile>,
+    #[serde(default)]
+    pub terrain: TerrainFile,
+    #[serde(default)]
+    pub solver: SolverFile,
+    #[serde(default)]
+    pub settle: SettleFile,
+    #[serde(default)]
+    pub outputs: OutputsFile,
+    pub reference: Option<ReferenceFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleFile {
+    pub hull: HullFile,
+    /// Rolling-resistance coefficient `f` of the road wheel on the track (eq 2).
+    #[serde(default)]
+    pub rolling_resistance_coefficient: f64,
+    pub wheels: BTreeMap<String, WheelFile>,
+    pub arms: BTreeMap<String, ArmFile>,
+    pub springs: BTreeMap<String, SpringFile>,
+    #[serde(default)]
+    pub dampers: BTreeMap<String, DamperFile>,
+    pub left: Vec<StationFile>,
+    /// When absent, the right side mirrors the left (y → −y).
+    pub right: Option<Vec<StationFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HullFile {
+    pub mass_kg: f64,
+    pub cg_m: [f64; 3],
+    pub inertia_kg_m2: Option<[f64; 3]>,
+    pub length_m: f64,
+    pub width_m: f64,
+    pub height_m: f64,
+    pub clearance_m: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelFile {
+    pub radius_m: f64,
+    pub width_m: f64,
+    pub mass_kg: f64,
+    /// `[axial, diametral]` about the wheel centre.
+    pub inertia_kg_m2: Option<[f64; 2]>,
+    /// Gap between the two discs of a twin wheel (0: single disc).
+    #[serde(default)]
+    pub twin_gap_m: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmDirectionFile {
+    Trailing,
+    Leading,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmFile {
+    pub direction: ArmDirectionFile,
+    pub length_m: f64,
+    pub mass_kg: f64,
+    pub cg_from_pivot_m: Option<f64>,
+    /// About the arm's centre of gravity, about the pivot axis direction.
+    pub inertia_kg_m2: Option<f64>,
+    pub bump_stop_deg: f64,
+    pub rebound_stop_deg: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringFile {
+    pub torsion_bar: TorsionBarFile,
+    /// Present: a hybrid unit (torsion bar + hydrogas strut).
+    pub hydrogas: Option<HydrogasFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorsionBarFile {
+    pub shear_modulus_gpa: f64,
+    pub diameter_m: f64,
+    pub active_length_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HydrogasFile {
+    pub piston_diameter_m: f64,
+    pub charge_pressure_mpa: f64,
+    pub gas_volume_l: f64,
+    #[serde(default = "default_polytropic_index")]
+    pub polytropic_index: f64,
+    #[serde(default = "default_atmospheric_pressure_kpa")]
+    pub atmospheric_pressure_kpa: f64,
+    #[serde(default)]
+    pub damping_n_s_per_m: f64,
+    #[serde(default)]
+    pub damping_n_s2_per_m2: f64,
+    pub lever: LeverFile,
+    pub extended_beta_deg: f64,
+}
+
+fn default_polytropic_index() -> f64 {
+    1.0
+}
+
+fn default_atmospheric_pressure_kpa() -> f64 {
+    101.325
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LeverFile {
+    pub anchor_along_m: f64,
+    pub anchor_up_m: f64,
+    pub crank_radius_m: f64,
+    pub crank_offset_deg: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum DamperKindFile {
+    Rotary,
+    Linear,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamperFile {
+    #[serde(rename = "type")]
+    pub kind: DamperKindFile,
+    pub coefficient_nm_s_per_rad: Option<f64>,
+    pub coefficient_nm_s2_per_rad2: Option<f64>,
+    pub coefficient_n_s_per_m: Option<f64>,
+    pub coefficient_n_s2_per_m2: Option<f64>,
+    pub lever: Option<LeverFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StationFile {
+    pub pivot_m: [f64; 3],
+    pub wheel_y_m: Option<f64>,
+    pub arm: String,
+    pub wheel: String,
+    pub spring: String,
+    pub free_angle_deg: f64,
+    pub damper: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackFile {
+    pub shoes_per_side: u32,
+    pub pitch_m: f64,
+    pub width_m: f64,
+    pub shoe_mass_kg: f64,
+    #[serde(default)]
+    pub connector_mass_kg: f64,
+    pub pad_thickness_m: f64,
+    #[serde(default)]
+    pub rubber_pad_thickness_m: f64,
+    pub guide_height_m: f64,
+    pub bushing_stiffness_nm_per_rad: Option<f64>,
+    /// Track centre line, y of the left side in hull coordinates (the right mirrors it).
+    pub centre_y_m: f64,
+    pub sprocket: SprocketFile,
+    pub idler: IdlerFile,
+    pub tensioner: TensionerFile,
+    #[serde(default)]
+    pub return_rollers: Vec<RollerFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SprocketFile {
+    pub x_m: f64,
+    pub z_m: f64,
+    pub pitch_radius_m: f64,
+    pub teeth: u32,
+    pub mass_kg: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IdlerFile {
+    pub x_m: f64,
+    pub z_m: f64,
+    pub radius_m: f64,
+    pub mass_kg: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum TensionerKindFile {
+    Spring,
+    Fixed,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TensionerFile {
+    #[serde(rename = "type")]
+    pub kind: TensionerKindFile,
+    #[serde(default)]
+    pub preload_n: f64,
+    #[serde(default)]
+    pub stiffness_n_per_m: f64,
+    pub travel_m: f64,
+    /// Direction of travel in the x–z plane, degrees from the hull's +x (forward), positive up.
+    #[serde(default)]
+    pub direction_deg: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RollerFile {
+    pub x_m: f64,
+    pub z_m: f64,
+    pub radius_m: f64,
+    #[serde(default = "default_roller_mass_kg")]
+    pub mass_kg: f64,
+}
+
+fn default_roller_mass_kg() -> f64 {
+    30.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainFile {
+    #[serde(default = "default_friction")]
+    pub friction_coefficient: f64,
+    #[serde(default)]
+    pub soil_patches: Vec<SoilPatchFile>,
+}
+
+impl Default for TerrainFile {
+    fn default() -> Self {
+        TerrainFile {
+            friction_coefficient: default_friction(),
+            soil_patches: Vec::new(),
+        }
+    }
+}
+
+fn default_friction() -> f64 {
+    0.8
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilPatchFile {
+    pub soil: Option<String>,
+    pub soil_params: Option<SoilParamsFile>,
+    pub x_min_m: f64,
+    pub x_max_m: f64,
+    pub y_min_m: f64,
+    pub y_max_m: f64,
+    #[serde(default = "default_node_spacing_m")]
+    pub node_spacing_m: f64,
+}
+
+fn default_node_spacing_m() -> f64 {
+    0.05
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoilParamsFile {
+    pub n: f64,
+    pub k_c_kn_per_m_n1: f64,
+    pub k_phi_kn_per_m_n2: f64,
+    pub cohesion_kpa: f64,
+    pub friction_angle_deg: f64,
+    pub janosi_k_m: f64,
+    pub unloading_stiffness_mpa_per_m: Option<f64>,
+    pub damping_kpa_s_per_m: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverFile {
+    pub dt_s: Option<f64>,
+    pub substeps: Option<u32>,
+    pub internal_pgs_iterations: Option<u32>,
+    pub warmstart_joints: Option<bool>,
+    pub contact_natural_frequency_hz: Option<f64>,
+    pub contact_damping_ratio: Option<f64>,
+    pub threads: Option<u32>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialPoseFile {
+    Drop,
+    Statics,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettleFile {
+    pub initial_pose: Option<InitialPoseFile>,
+    pub drop_height_m: Option<f64>,
+    pub max_time_s: Option<f64>,
+    pub hull_speed_tol_mps: Option<f64>,
+    pub hull_angular_speed_tol_deg_s: Option<f64>,
+    pub load_window_s: Option<f64>,
+    pub load_steady_tol_rel: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputsFile {
+    pub mcap: Option<String>,
+    pub json: Option<String>,
+    pub record_rate_hz: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceFile {
+    /// A built-in table (`paper-table1`) or a CSV path relative to the scene file.
+    pub wheel_loads: String,
+}

@@ -1,0 +1,820 @@
+//! Validation and unit conversion from [`crate::file`] to [`crate::model`].
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use nalgebra::Vector3;
+use tracksim_suspension::{Damper, DamperLaw, HydrogasStrut, SpringUnit, StrutLever, TorsionBar};
+
+use crate::SceneError;
+use crate::file::*;
+use crate::model::*;
+use crate::reference::{self, WheelLoadTable};
+use crate::soil::{self, Soil};
+
+/// Collects the file name for messages.
+pub(crate) struct Resolver<'a> {
+    pub file: &'a str,
+    /// Directory relative paths in the scene are taken from (None for embedded scenes).
+    pub base_dir: Option<&'a Path>,
+}
+
+type R<T> = Result<T, SceneError>;
+
+impl Resolver<'_> {
+    fn err(&self, key: impl Into<String>, message: impl Into<String>) -> SceneError {
+        SceneError::Invalid {
+            file: self.file.to_string(),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    fn finite(&self, key: &str, v: f64) -> R<f64> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be a finite number, got {v}")))
+        }
+    }
+
+    fn positive(&self, key: &str, v: f64) -> R<f64> {
+        self.finite(key, v)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be positive, got {v}")))
+        }
+    }
+
+    fn non_negative(&self, key: &str, v: f64) -> R<f64> {
+        self.finite(key, v)?;
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must not be negative, got {v}")))
+        }
+    }
+
+    fn vec3(&self, key: &str, v: [f64; 3]) -> R<Vector3<f64>> {
+        for (i, c) in v.iter().enumerate() {
+            self.finite(&format!("{key}[{i}]"), *c)?;
+        }
+        Ok(Vector3::from(v))
+    }
+
+    pub fn scene(&self, name_from_path: &str, text: &str, file: SceneFile) -> R<Scene> {
+        let vehicle = self.vehicle(&file.vehicle)?;
+        let track = file
+            .track
+            .as_ref()
+            .map(|t| self.track(t, &vehicle))
+            .transpose()?;
+        let terrain = self.terrain(&file.terrain)?;
+        let solver = self.solver(&file.solver)?;
+        let settle = self.settle(&file.settle)?;
+        let outputs = Outputs {
+            mcap: file.outputs.mcap.clone(),
+            json: file.outputs.json.clone(),
+            record_rate_hz: match file.outputs.record_rate_hz {
+                Some(v) => self.positive("outputs.record_rate_hz", v)?,
+                None => 50.0,
+            },
+        };
+        let reference = file
+            .reference
+            .as_ref()
+            .map(|r| self.reference(r, &vehicle))
+            .transpose()?;
+        Ok(Scene {
+            name: file
+                .name
+                .clone()
+                .unwrap_or_else(|| name_from_path.to_string()),
+            description: file.description.clone().unwrap_or_default(),
+            source: SceneSource {
+                path: self.file.to_string(),
+                text: text.to_string(),
+            },
+            vehicle,
+            track,
+            terrain,
+            solver,
+            settle,
+            outputs,
+            reference,
+        })
+    }
+
+    fn vehicle(&self, v: &VehicleFile) -> R<Vehicle> {
+        let h = &v.hull;
+        let size = Vector3::new(
+            self.positive("vehicle.hull.length_m", h.length_m)?,
+            self.positive("vehicle.hull.width_m", h.width_m)?,
+            self.positive("vehicle.hull.height_m", h.height_m)?,
+        );
+        let mass = self.positive("vehicle.hull.mass_kg", h.mass_kg)?;
+        let inertia = match h.inertia_kg_m2 {
+            Some(i) => {
+                for (k, c) in i.iter().enumerate() {
+                    self.positive(&format!("vehicle.hull.inertia_kg_m2[{k}]"), *c)?;
+                }
+                Vector3::from(i)
+            }
+            // A solid box of the hull's size.
+            None => Vector3::new(
+                mass * (size.y.powi(2) + size.z.powi(2)) / 12.0,
+                mass * (size.x.powi(2) + size.z.powi(2)) / 12.0,
+                mass * (size.x.powi(2) + size.y.powi(2)) / 12.0,
+            ),
+        };
+        let hull = Hull {
+            mass_kg: mass,
+            cg_m: self.vec3("vehicle.hull.cg_m", h.cg_m)?,
+            inertia_kg_m2: inertia,
+            size_m: size,
+            design_clearance_m: h
+                .clearance_m
+                .map(|c| self.positive("vehicle.hull.clearance_m", c))
+                .transpose()?,
+        };
+        let f = self.non_negative(
+            "vehicle.rolling_resistance_coefficient",
+            v.rolling_resistance_coefficient,
+        )?;
+
+        let wheels = self.templates("vehicle.wheels", &v.wheels, |k, w| self.wheel(k, w))?;
+        let arms = self.templates("vehicle.arms", &v.arms, |k, a| self.arm(k, a))?;
+        let springs = self.templates("vehicle.springs", &v.springs, |k, s| self.spring(k, s))?;
+        let dampers = self.templates("vehicle.dampers", &v.dampers, |k, d| self.damper(k, d))?;
+        let lib = Templates {
+            wheels,
+            arms,
+            springs,
+            dampers,
+        };
+
+        if v.left.is_empty() {
+            return Err(self.err("vehicle.left", "needs at least one station"));
+        }
+        let mut stations = Vec::new();
+        for (i, s) in v.left.iter().enumerate() {
+            stations.push(self.station(
+                Side::Left,
+                i,
+                s,
+                &format!("vehicle.left[{i}]"),
+                &lib,
+                false,
+            )?);
+        }
+        match &v.right {
+            Some(right) => {
+                if right.is_empty() {
+                    return Err(self.err(
+                        "vehicle.right",
+                        "needs at least one station (or leave it out to mirror the left)",
+                    ));
+                }
+                for (i, s) in right.iter().enumerate() {
+                    stations.push(self.station(
+                        Side::Right,
+                        i,
+                        s,
+                        &format!("vehicle.right[{i}]"),
+                        &lib,
+                        false,
+                    )?);
+                }
+            }
+            None => {
+                for (i, s) in v.left.iter().enumerate() {
+                    let key = format!("vehicle.left[{i}] (mirrored to the right)");
+                    stations.push(self.station(Side::Right, i, s, &key, &lib, true)?);
+                }
+            }
+        }
+        for side in [Side::Left, Side::Right] {
+            let on_side: Vec<_> = stations.iter().filter(|s| s.side == side).collect();
+            for pair in on_side.windows(2) {
+                let x = |s: &Station| {
+                    s.wheel_centre_m(0.5 * (s.arm.bump_stop_rad + s.arm.rebound_stop_rad))
+                        .x
+                };
+                if x(pair[1]) >= x(pair[0]) {
+                    return Err(self.err(
+                        &pair[1].key,
+                        format!("stations must be listed from the front: this wheel is not behind the one of {}", pair[0].key),
+                    ));
+                }
+            }
+        }
+        Ok(Vehicle {
+            hull,
+            stations,
+            rolling_resistance_coefficient: f,
+        })
+    }
+
+    fn templates<F, T>(
+        &self,
+        key: &str,
+        map: &BTreeMap<String, F>,
+        f: impl Fn(&str, &F) -> R<T>,
+    ) -> R<BTreeMap<String, T>> {
+        map.iter()
+            .map(|(name, v)| Ok((name.clone(), f(&format!("{key}.{name}"), v)?)))
+            .collect()
+    }
+
+    fn wheel(&self, key: &str, w: &WheelFile) -> R<RoadWheel> {
+        let r = self.positive(&format!("{key}.radius_m"), w.radius_m)?;
+        let width = self.positive(&format!("{key}.width_m"), w.width_m)?;
+        let m = self.positive(&format!("{key}.mass_kg"), w.mass_kg)?;
+        let gap = self.non_negative(&format!("{key}.twin_gap_m"), w.twin_gap_m)?;
+        if gap >= width {
+            return Err(self.err(
+                format!("{key}.twin_gap_m"),
+                format!("the gap between the discs ({gap} m) must be smaller than the wheel width ({width} m)"),
+            ));
+        }
+        let (axial, diametral) = match w.inertia_kg_m2 {
+            Some([a, d]) => (
+                self.positive(&format!("{key}.inertia_kg_m2[0]"), a)?,
+                self.positive(&format!("{key}.inertia_kg_m2[1]"), d)?,
+            ),
+            // A solid disc.
+            None => (m * r * r / 2.0, m * (3.0 * r * r + width * width) / 12.0),
+        };
+        Ok(RoadWheel {
+            radius_m: r,
+            width_m: width,
+            mass_kg: m,
+            inertia_axial_kg_m2: axial,
+            inertia_diametral_kg_m2: diametral,
+            twin_gap_m: gap,
+        })
+    }
+
+    fn arm(&self, key: &str, a: &ArmFile) -> R<RoadArm> {
+        let len = self.positive(&format!("{key}.length_m"), a.length_m)?;
+        let m = self.positive(&format!("{key}.mass_kg"), a.mass_kg)?;
+        let cg = match a.cg_from_pivot_m {
+            Some(c) => self.non_negative(&format!("{key}.cg_from_pivot_m"), c)?,
+            None => len / 2.0,
+        };
+        let inertia = match a.inertia_kg_m2 {
+            Some(i) => self.positive(&format!("{key}.inertia_kg_m2"), i)?,
+            // A slender rod.
+            None => m * len * len / 12.0,
+        };
+        let bump = self.finite(&format!("{key}.bump_stop_deg"), a.bump_stop_deg)?;
+        let rebound = self.finite(&format!("{key}.rebound_stop_deg"), a.rebound_stop_deg)?;
+        if !(-90.0..90.0).contains(&bump) || !(-90.0..90.0).contains(&rebound) {
+            return Err(self.err(
+                format!("{key}.bump_stop_deg"),
+                "arm stops must lie between -90° and 90° from the hull's horizontal",
+            ));
+        }
+        if bump >= rebound {
+            return Err(self.err(
+                format!("{key}.bump_stop_deg"),
+                format!("the bump stop ({bump}°) must be below the rebound stop ({rebound}°)"),
+            ));
+        }
+        Ok(RoadArm {
+            direction: match a.direction {
+                ArmDirectionFile::Trailing => ArmDirection::Trailing,
+                ArmDirectionFile::Leading => ArmDirection::Leading,
+            },
+            length_m: len,
+            mass_kg: m,
+            cg_from_pivot_m: cg,
+            inertia_kg_m2: inertia,
+            bump_stop_rad: bump.to_radians(),
+            rebound_stop_rad: rebound.to_radians(),
+        })
+    }
+
+    fn lever(&self, key: &str, l: &LeverFile, extended_beta_rad: f64) -> R<StrutLever> {
+        let lever = StrutLever {
+            anchor_along_m: self.finite(&format!("{key}.anchor_along_m"), l.anchor_along_m)?,
+            anchor_up_m: self.finite(&format!("{key}.anchor_up_m"), l.anchor_up_m)?,
+            crank_radius_m: self.positive(&format!("{key}.crank_radius_m"), l.crank_radius_m)?,
+            crank_offset_rad: self
+                .finite(&format!("{key}.crank_offset_deg"), l.crank_offset_deg)?
+                .to_radians(),
+            extended_beta_rad,
+        };
+        if lever.length_m(extended_beta_rad) < 1e-3 {
+            return Err(self.err(key, "the strut anchor coincides with the crank pin"));
+        }
+        Ok(lever)
+    }
+
+    /// Springs are resolved with a placeholder free angle; each station sets its own.
+    fn spring(&self, key: &str, s: &SpringFile) -> R<SpringUnit> {
+        let tb = &s.torsion_bar;
+        let bar = TorsionBar {
+            shear_modulus_pa: self.positive(
+                &format!("{key}.torsion_bar.shear_modulus_gpa"),
+                tb.shear_modulus_gpa,
+            )? * 1e9,
+            diameter_m: self.positive(&format!("{key}.torsion_bar.diameter_m"), tb.diameter_m)?,
+            active_length_m: self.positive(
+                &format!("{key}.torsion_bar.active_length_m"),
+                tb.active_length_m,
+            )?,
+            free_angle_rad: 0.0,
+        };
+        let Some(h) = &s.hydrogas else {
+            return Ok(SpringUnit::TorsionBar(bar));
+        };
+        let hk = format!("{key}.hydrogas");
+        let d = self.positive(&format!("{hk}.piston_diameter_m"), h.piston_diameter_m)?;
+        let p_atm = self.non_negative(
+            &format!("{hk}.atmospheric_pressure_kpa"),
+            h.atmospheric_pressure_kpa,
+        )? * 1e3;
+        let p0 = self.positive(&format!("{hk}.charge_pressure_mpa"), h.charge_pressure_mpa)? * 1e6;
+        if p0 <= p_atm {
+            return Err(self.err(
+                format!("{hk}.charge_pressure_mpa"),
+                "the charge pressure (absolute) must exceed the atmospheric pressure",
+            ));
+        }
+        let gamma = self.positive(&format!("{hk}.polytropic_index"), h.polytropic_index)?;
+        if !(1.0..=1.7).contains(&gamma) {
+            return Err(self.err(
+                format!("{hk}.polytropic_index"),
+                format!("must be between 1 (isothermal) and 1.7, got {gamma}"),
+            ));
+        }
+        let extended = self
+            .finite(&format!("{hk}.extended_beta_deg"), h.extended_beta_deg)?
+            .to_radians();
+        let strut = HydrogasStrut {
+            piston_area_m2: std::f64::consts::PI * d * d / 4.0,
+            charge_pressure_pa: p0,
+            gas_volume_m3: self.positive(&format!("{hk}.gas_volume_l"), h.gas_volume_l)? * 1e-3,
+            polytropic_index: gamma,
+            atmospheric_pressure_pa: p_atm,
+            damping_linear_n_s_per_m: self
+                .non_negative(&format!("{hk}.damping_n_s_per_m"), h.damping_n_s_per_m)?,
+            damping_quadratic_n_s2_per_m2: self
+                .non_negative(&format!("{hk}.damping_n_s2_per_m2"), h.damping_n_s2_per_m2)?,
+            lever: self.lever(&format!("{hk}.lever"), &h.lever, extended)?,
+        };
+        Ok(SpringUnit::Hybrid { bar, strut })
+    }
+
+    fn damper(&self, key: &str, d: &DamperFile) -> R<Damper> {
+        let pick = |pairs: &[(&str, Option<f64>, bool)]| -> R<DamperLaw> {
+            let given: Vec<_> = pairs.iter().filter(|p| p.1.is_some()).collect();
+            let names: Vec<_> = pairs.iter().map(|p| p.0).collect();
+            match given.as_slice() {
+                [(name, Some(v), quadratic)] => {
+                    let c = self.positive(&format!("{key}.{name}"), *v)?;
+                    Ok(if *quadratic {
+                        DamperLaw::Quadratic { coefficient: c }
+                    } else {
+                        DamperLaw::Linear { coefficient: c }
+                    })
+                }
+                _ => Err(self.err(key, format!("give exactly one of {}", names.join(", ")))),
+            }
+        };
+        match d.kind {
+            DamperKindFile::Rotary => {
+                if d.coefficient_n_s_per_m.is_some()
+                    || d.coefficient_n_s2_per_m2.is_some()
+                    || d.lever.is_some()
+                {
+                    return Err(self.err(key, "a rotary damper takes coefficient_nm_s_per_rad or coefficient_nm_s2_per_rad2, and no lever"));
+                }
+                Ok(Damper::Rotary(pick(&[
+                    (
+                        "coefficient_nm_s_per_rad",
+                        d.coefficient_nm_s_per_rad,
+                        false,
+                    ),
+                    (
+                        "coefficient_nm_s2_per_rad2",
+                        d.coefficient_nm_s2_per_rad2,
+                        true,
+                    ),
+                ])?))
+            }
+            DamperKindFile::Linear => {
+                if d.coefficient_nm_s_per_rad.is_some() || d.coefficient_nm_s2_per_rad2.is_some() {
+                    return Err(self.err(
+                        key,
+                        "a linear damper takes coefficient_n_s_per_m or coefficient_n_s2_per_m2",
+                    ));
+                }
+                let law = pick(&[
+                    ("coefficient_n_s_per_m", d.coefficient_n_s_per_m, false),
+                    ("coefficient_n_s2_per_m2", d.coefficient_n_s2_per_m2, true),
+                ])?;
+                let Some(lever) = &d.lever else {
+                    return Err(self.err(
+                        format!("{key}.lever"),
+                        "a linear damper needs its lever geometry",
+                    ));
+                };
+                Ok(Damper::Linear {
+                    law,
+                    lever: self.lever(&format!("{key}.lever"), lever, 0.0)?,
+                })
+            }
+        }
+    }
+
+    fn station(
+        &self,
+        side: Side,
+        i: usize,
+        s: &StationFile,
+        key: &str,
+        lib: &Templates,
+        mirrored: bool,
+    ) -> R<Station> {
+        let find = |kind: &str, name: &str| -> SceneError {
+            let names: Vec<_> = match kind {
+                "wheel" => lib.wheels.keys().collect(),
+                "arm" => lib.arms.keys().collect(),
+                "spring" => lib.springs.keys().collect(),
+                _ => lib.dampers.keys().collect(),
+            };
+            self.err(
+                format!("{key}.{kind}"),
+                format!(
+                    "no {kind} named `{name}` in vehicle.{kind}s (defined: {})",
+                    if names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        names
+                            .iter()
+                            .map(|n| format!("`{n}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    }
+                ),
+            )
+        };
+        let arm = *lib.arms.get(&s.arm).ok_or_else(|| find("arm", &s.arm))?;
+        let wheel = *lib
+            .wheels
+            .get(&s.wheel)
+            .ok_or_else(|| find("wheel", &s.wheel))?;
+        let mut spring = *lib
+            .springs
+            .get(&s.spring)
+            .ok_or_else(|| find("spring", &s.spring))?;
+        let damper = match &s.damper {
+            Some(d) => Some(*lib.dampers.get(d).ok_or_else(|| find("damper", d))?),
+            None => None,
+        };
+        let free = self.finite(&format!("{key}.free_angle_deg"), s.free_angle_deg)?;
+        if !(-90.0..=120.0).contains(&free) {
+            return Err(self.err(
+                format!("{key}.free_angle_deg"),
+                format!("{free}° is not a plausible torsion-bar free angle (−90° to 120°)"),
+            ));
+        }
+        spring.bar_mut().free_angle_rad = free.to_radians();
+        let mut pivot = self.vec3(&format!("{key}.pivot_m"), s.pivot_m)?;
+        let mut wheel_y = match s.wheel_y_m {
+            Some(y) => self.finite(&format!("{key}.wheel_y_m"), y)?,
+            None => pivot.y,
+        };
+        if mirrored {
+            pivot.y = -pivot.y;
+            wheel_y = -wheel_y;
+        }
+        let (ok, want) = match side {
+            Side::Left => (pivot.y > 0.0 && wheel_y > 0.0, "positive (left is +y)"),
+            Side::Right => (pivot.y < 0.0 && wheel_y < 0.0, "negative (right is −y)"),
+        };
+        if !ok {
+            return Err(self.err(
+                format!("{key}.pivot_m[1]"),
+                format!("pivot and wheel y must be {want}"),
+            ));
+        }
+        Ok(Station {
+            side,
+            index: i + 1,
+            key: key.to_string(),
+            pivot_m: pivot,
+            wheel_y_m: wheel_y,
+            arm,
+            wheel,
+            spring,
+            damper,
+        })
+    }
+
+    fn track(&self, t: &TrackFile, vehicle: &Vehicle) -> R<Track> {
+        let k = "track";
+        if t.shoes_per_side < 8 {
+            return Err(self.err(
+                format!("{k}.shoes_per_side"),
+                format!("a loop needs at least 8 shoes, got {}", t.shoes_per_side),
+            ));
+        }
+        let centre_y = self.positive(&format!("{k}.centre_y_m"), t.centre_y_m)?;
+        let _ = vehicle;
+        let tensioner = &t.tensioner;
+        let kind = match tensioner.kind {
+            TensionerKindFile::Spring => TensionerKind::Spring {
+                preload_n: self
+                    .positive(&format!("{k}.tensioner.preload_n"), tensioner.preload_n)?,
+                stiffness_n_per_m: self.positive(
+                    &format!("{k}.tensioner.stiffness_n_per_m"),
+                    tensioner.stiffness_n_per_m,
+                )?,
+            },
+            TensionerKindFile::Fixed => TensionerKind::Fixed,
+        };
+        let rollers = t
+            .return_rollers
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let rk = format!("{k}.return_rollers[{i}]");
+                Ok(Roller {
+                    x_m: self.finite(&format!("{rk}.x_m"), r.x_m)?,
+                    z_m: self.finite(&format!("{rk}.z_m"), r.z_m)?,
+                    radius_m: self.positive(&format!("{rk}.radius_m"), r.radius_m)?,
+                    mass_kg: self.positive(&format!("{rk}.mass_kg"), r.mass_kg)?,
+                })
+            })
+            .collect::<R<Vec<_>>>()?;
+        Ok(Track {
+            shoes_per_side: t.shoes_per_side,
+            pitch_m: self.positive(&format!("{k}.pitch_m"), t.pitch_m)?,
+            width_m: self.positive(&format!("{k}.width_m"), t.width_m)?,
+            shoe_mass_kg: self.positive(&format!("{k}.shoe_mass_kg"), t.shoe_mass_kg)?,
+            connector_mass_kg: self
+                .non_negative(&format!("{k}.connector_mass_kg"), t.connector_mass_kg)?,
+            pad_thickness_m: self.positive(&format!("{k}.pad_thickness_m"), t.pad_thickness_m)?,
+            rubber_pad_thickness_m: self.non_negative(
+                &format!("{k}.rubber_pad_thickness_m"),
+                t.rubber_pad_thickness_m,
+            )?,
+            guide_height_m: self.positive(&format!("{k}.guide_height_m"), t.guide_height_m)?,
+            bushing_stiffness_nm_per_rad: t
+                .bushing_stiffness_nm_per_rad
+                .map(|v| self.positive(&format!("{k}.bushing_stiffness_nm_per_rad"), v))
+                .transpose()?,
+            centre_y_m: centre_y,
+            sprocket: Sprocket {
+                x_m: self.finite(&format!("{k}.sprocket.x_m"), t.sprocket.x_m)?,
+                z_m: self.finite(&format!("{k}.sprocket.z_m"), t.sprocket.z_m)?,
+                pitch_radius_m: self.positive(
+                    &format!("{k}.sprocket.pitch_radius_m"),
+                    t.sprocket.pitch_radius_m,
+                )?,
+                teeth: if t.sprocket.teeth >= 6 {
+                    t.sprocket.teeth
+                } else {
+                    return Err(self.err(
+                        format!("{k}.sprocket.teeth"),
+                        "a sprocket needs at least 6 teeth",
+                    ));
+                },
+                mass_kg: self.positive(&format!("{k}.sprocket.mass_kg"), t.sprocket.mass_kg)?,
+            },
+            idler: Idler {
+                x_m: self.finite(&format!("{k}.idler.x_m"), t.idler.x_m)?,
+                z_m: self.finite(&format!("{k}.idler.z_m"), t.idler.z_m)?,
+                radius_m: self.positive(&format!("{k}.idler.radius_m"), t.idler.radius_m)?,
+                mass_kg: self.positive(&format!("{k}.idler.mass_kg"), t.idler.mass_kg)?,
+            },
+            tensioner: Tensioner {
+                kind,
+                travel_m: self.positive(&format!("{k}.tensioner.travel_m"), tensioner.travel_m)?,
+                direction_rad: self
+                    .finite(
+                        &format!("{k}.tensioner.direction_deg"),
+                        tensioner.direction_deg,
+                    )?
+                    .to_radians(),
+            },
+            return_rollers: rollers,
+        })
+    }
+
+    fn terrain(&self, t: &TerrainFile) -> R<Terrain> {
+        let mu = self.non_negative("terrain.friction_coefficient", t.friction_coefficient)?;
+        let patches = t
+            .soil_patches
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let k = format!("terrain.soil_patches[{i}]");
+                let soil = match (&p.soil, &p.soil_params) {
+                    (Some(name), None) => soil::named_soil(name).ok_or_else(|| {
+                        let names: Vec<_> = soil::soil_table().into_iter().map(|s| s.name).collect();
+                        self.err(format!("{k}.soil"), format!("unknown soil `{name}`; known soils: {}", names.join(", ")))
+                    })?,
+                    (None, Some(params)) => self.soil_params(&format!("{k}.soil_params"), params)?,
+                    _ => return Err(self.err(&k, "give either `soil` (a name from the soil table) or `soil_params`, not both")),
+                };
+                let (x0, x1) = (self.finite(&format!("{k}.x_min_m"), p.x_min_m)?, self.finite(&format!("{k}.x_max_m"), p.x_max_m)?);
+                let (y0, y1) = (self.finite(&format!("{k}.y_min_m"), p.y_min_m)?, self.finite(&format!("{k}.y_max_m"), p.y_max_m)?);
+                if x1 <= x0 {
+                    return Err(self.err(format!("{k}.x_max_m"), "must be larger than x_min_m"));
+                }
+                if y1 <= y0 {
+                    return Err(self.err(format!("{k}.y_max_m"), "must be larger than y_min_m"));
+                }
+                Ok(SoilPatch {
+                    soil,
+                    x_min_m: x0,
+                    x_max_m: x1,
+                    y_min_m: y0,
+                    y_max_m: y1,
+                    node_spacing_m: self.positive(&format!("{k}.node_spacing_m"), p.node_spacing_m)?,
+                })
+            })
+            .collect::<R<Vec<_>>>()?;
+        Ok(Terrain {
+            friction_coefficient: mu,
+            soil_patches: patches,
+        })
+    }
+
+    fn soil_params(&self, k: &str, p: &SoilParamsFile) -> R<Soil> {
+        self.positive(&format!("{k}.n"), p.n)?;
+        self.non_negative(&format!("{k}.k_c_kn_per_m_n1"), p.k_c_kn_per_m_n1)?;
+        self.non_negative(&format!("{k}.k_phi_kn_per_m_n2"), p.k_phi_kn_per_m_n2)?;
+        if p.k_c_kn_per_m_n1 + p.k_phi_kn_per_m_n2 <= 0.0 {
+            return Err(self.err(
+                format!("{k}.k_phi_kn_per_m_n2"),
+                "k_c and k_phi cannot both be zero",
+            ));
+        }
+        self.non_negative(&format!("{k}.cohesion_kpa"), p.cohesion_kpa)?;
+        let phi = self.non_negative(&format!("{k}.friction_angle_deg"), p.friction_angle_deg)?;
+        if phi >= 90.0 {
+            return Err(self.err(format!("{k}.friction_angle_deg"), "must be below 90°"));
+        }
+        self.positive(&format!("{k}.janosi_k_m"), p.janosi_k_m)?;
+        if let Some(v) = p.unloading_stiffness_mpa_per_m {
+            self.positive(&format!("{k}.unloading_stiffness_mpa_per_m"), v)?;
+        }
+        if let Some(v) = p.damping_kpa_s_per_m {
+            self.non_negative(&format!("{k}.damping_kpa_s_per_m"), v)?;
+        }
+        Ok(Soil::from_params(p))
+    }
+
+    fn solver(&self, s: &SolverFile) -> R<SolverSettings> {
+        let d = SolverSettings::default();
+        Ok(SolverSettings {
+            dt_s: s
+                .dt_s
+                .map(|v| self.positive("solver.dt_s", v))
+                .transpose()?
+                .unwrap_or(d.dt_s),
+            substeps: match s.substeps {
+                Some(0) => return Err(self.err("solver.substeps", "must be at least 1")),
+                Some(n) => n,
+                None => d.substeps,
+            },
+            internal_pgs_iterations: match s.internal_pgs_iterations {
+                Some(0) => {
+                    return Err(self.err("solver.internal_pgs_iterations", "must be at least 1"));
+                }
+                Some(n) => n,
+                None => d.internal_pgs_iterations,
+            },
+            warmstart_joints: s.warmstart_joints.unwrap_or(d.warmstart_joints),
+            contact_natural_frequency_hz: s
+                .contact_natural_frequency_hz
+                .map(|v| self.positive("solver.contact_natural_frequency_hz", v))
+                .transpose()?
+                .unwrap_or(d.contact_natural_frequency_hz),
+            contact_damping_ratio: s
+                .contact_damping_ratio
+                .map(|v| self.positive("solver.contact_damping_ratio", v))
+                .transpose()?
+                .unwrap_or(d.contact_damping_ratio),
+            threads: match s.threads {
+                Some(0) => return Err(self.err("solver.threads", "must be at least 1")),
+                Some(n) => n,
+                None => d.threads,
+            },
+        })
+    }
+
+    fn settle(&self, s: &SettleFile) -> R<SettleSettings> {
+        let d = SettleSettings::default();
+        let pos = |key: &str, v: Option<f64>, dflt: f64| -> R<f64> {
+            v.map(|v| self.positive(key, v))
+                .transpose()
+                .map(|v| v.unwrap_or(dflt))
+        };
+        Ok(SettleSettings {
+            initial_pose: match s.initial_pose {
+                Some(InitialPoseFile::Drop) => InitialPose::Drop,
+                Some(InitialPoseFile::Statics) => InitialPose::Statics,
+                None => d.initial_pose,
+            },
+            drop_height_m: match s.drop_height_m {
+                Some(v) => self.non_negative("settle.drop_height_m", v)?,
+                None => d.drop_height_m,
+            },
+            max_time_s: pos("settle.max_time_s", s.max_time_s, d.max_time_s)?,
+            hull_speed_tol_mps: pos(
+                "settle.hull_speed_tol_mps",
+                s.hull_speed_tol_mps,
+                d.hull_speed_tol_mps,
+            )?,
+            hull_angular_speed_tol_rad_s: pos(
+                "settle.hull_angular_speed_tol_deg_s",
+                s.hull_angular_speed_tol_deg_s,
+                d.hull_angular_speed_tol_rad_s.to_degrees(),
+            )?
+            .to_radians(),
+            load_window_s: pos("settle.load_window_s", s.load_window_s, d.load_window_s)?,
+            load_steady_tol_rel: pos(
+                "settle.load_steady_tol_rel",
+                s.load_steady_tol_rel,
+                d.load_steady_tol_rel,
+            )?,
+        })
+    }
+
+    fn reference(&self, r: &ReferenceFile, vehicle: &Vehicle) -> R<WheelLoadTable> {
+        let key = "reference.wheel_loads";
+        let table = if let Some(t) = reference::builtin(&r.wheel_loads) {
+            t
+        } else if r.wheel_loads.ends_with(".csv") {
+            let path = match self.base_dir {
+                Some(dir) => dir.join(&r.wheel_loads),
+                None => Path::new(&r.wheel_loads).to_path_buf(),
+            };
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| self.err(key, format!("cannot read {}: {e}", path.display())))?;
+            reference::parse_wheel_loads(&path.display().to_string(), &text)
+                .map_err(|e| self.err(key, format!("{}: {e}", path.display())))?
+        } else {
+            return Err(self.err(
+                key,
+                format!(
+                    "`{}` is neither a built-in table (paper-table1) nor a .csv path",
+                    r.wheel_loads
+                ),
+            ));
+        };
+        let n = vehicle.side(Side::Left).count();
+        if table.rows.len() != n {
+            return Err(self.err(
+                key,
+                format!(
+                    "the table has {} stations, the vehicle {n} per side",
+                    table.rows.len()
+                ),
+            ));
+        }
+        Ok(table)
+    }
+}
+
+struct Templates {
+    wheels: BTreeMap<String, RoadWheel>,
+    arms: BTreeMap<String, RoadArm>,
+    springs: BTreeMap<String, SpringUnit>,
+    dampers: BTreeMap<String, Damper>,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            dt_s: 0.002,
+            substeps: 4,
+            internal_pgs_iterations: 1,
+            warmstart_joints: true,
+            contact_natural_frequency_hz: 30.0,
+            contact_damping_ratio: 5.0,
+            threads: 1,
+        }
+    }
+}
+
+impl Default for SettleSettings {
+    fn default() -> Self {
+        SettleSettings {
+            initial_pose: InitialPose::Drop,
+            drop_height_m: 0.02,
+            max_time_s: 10.0,
+            hull_speed_tol_mps: 1e-4,
+            hull_angular_speed_tol_rad_s: 1e-3f64.to_radians() * 10.0,
+            load_window_s: 0.5,
+            load_steady_tol_rel: 0.002,
+        }
+    }
+}

@@ -1,0 +1,364 @@
+use nalgebra::{Matrix3, Vector3};
+use tracksim_scene::{Side, Station, Vehicle};
+use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
+
+use crate::StaticsError;
+use crate::pose::{HullPose, contact_angle};
+use crate::stiffness;
+
+/// One station at equilibrium.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StationLoad {
+    /// Side.
+    pub side: Side,
+    /// 1 at the front.
+    pub index: usize,
+    /// Arm angle relative to the hull, rad.
+    pub beta_rad: f64,
+    /// The wheel's vertical load on the ground (spring share plus unsprung weight), N.
+    pub load_n: f64,
+    /// Elastic torque of the unit on the arm, N·m.
+    pub spring_torque_nm: f64,
+    /// World position of the ground contact point, m.
+    pub contact_m: Vector3<f64>,
+    /// World position of the arm pivot, m.
+    pub pivot_world_m: Vector3<f64>,
+    /// Tangent wheel rate `dQ/dw` at this arm angle (level hull), N/m.
+    pub wheel_rate_n_per_m: f64,
+    /// The paper's secant stiffness `c_s` (eq 4) for a torsion-bar station, N/m.
+    pub secant_stiffness_n_per_m: Option<f64>,
+    /// Strut travel of a hybrid unit, m.
+    pub strut_travel_m: Option<f64>,
+}
+
+/// Relative residuals of the equilibrium: force over weight, moments over weight × hull length/width.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Residual {
+    /// `(ΣQ − W)/W`.
+    pub force_rel: f64,
+    /// Roll moment about the vehicle's centre of gravity over `W·hull width`.
+    pub roll_moment_rel: f64,
+    /// Pitch moment about the vehicle's centre of gravity over `W·hull length`.
+    pub pitch_moment_rel: f64,
+}
+
+impl Residual {
+    fn from_vector(v: &Vector3<f64>) -> Residual {
+        Residual {
+            force_rel: v[0],
+            roll_moment_rel: v[1],
+            pitch_moment_rel: v[2],
+        }
+    }
+
+    /// Largest of the three.
+    pub fn max_abs(&self) -> f64 {
+        self.force_rel
+            .abs()
+            .max(self.roll_moment_rel.abs())
+            .max(self.pitch_moment_rel.abs())
+    }
+}
+
+/// The vehicle at rest on flat ground.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Equilibrium {
+    /// Hull pose.
+    pub pose: HullPose,
+    /// World position of the whole vehicle's centre of gravity, m.
+    pub cg_world_m: Vector3<f64>,
+    /// World height of the hull's centre of gravity, m.
+    pub hull_cg_height_m: f64,
+    /// Total weight (hull, arms, wheels), N.
+    pub weight_n: f64,
+    /// Hull weight, N.
+    pub sprung_weight_n: f64,
+    /// Per station, in the vehicle's order (left from the front, then right).
+    pub stations: Vec<StationLoad>,
+    /// Newton iterations used.
+    pub iterations: usize,
+    /// Residuals at the solution.
+    pub residual: Residual,
+}
+
+impl Equilibrium {
+    /// Sum of the wheel loads, N.
+    pub fn total_load_n(&self) -> f64 {
+        self.stations.iter().map(|s| s.load_n).sum()
+    }
+}
+
+/// Unsprung weight carried at the wheel: wheel plus the arm's share, N.
+fn unsprung_at_wheel_n(st: &Station) -> f64 {
+    G * (st.wheel.mass_kg + st.arm.mass_kg * st.arm.cg_from_pivot_m / st.arm.length_m)
+}
+
+/// A station's state at a given hull pose: arm angle from the contact condition, load from the arm's
+/// moment balance about its pivot (virtual work in `β`):
+/// `T(β) + (Q − m_w·g)·∂z_w/∂β − m_a·g·∂z_a/∂β = 0`. On a level hull this is eq (7) plus the unsprung
+/// weight: `Q = T/(b·cos β) + m_w·g + m_a·g·l_a/b`.
+pub fn station_load(st: &Station, pose: &HullPose) -> Result<StationLoad, StaticsError> {
+    let beta = contact_angle(st, pose).ok_or_else(|| StaticsError::CannotReachGround {
+        station: st.label(),
+        key: st.key.clone(),
+        detail: format!(
+            "hull origin at {:.3} m, pitch {:.2}°, roll {:.2}°",
+            pose.clearance_m,
+            pose.pitch_rad.to_degrees(),
+            pose.roll_rad.to_degrees()
+        ),
+    })?;
+    let rot = pose.rotation();
+    let dz_dbeta = st.arm.length_m * (rot * st.arm_direction_slope(beta)).z;
+    let torque = st.spring.torque_nm(beta);
+    let load = unsprung_at_wheel_n(st) - torque / dz_dbeta;
+    let mut contact = pose.to_world(&st.wheel_centre_m(beta));
+    contact.z -= st.wheel.radius_m;
+    Ok(StationLoad {
+        side: st.side,
+        index: st.index,
+        beta_rad: beta,
+        load_n: load,
+        spring_torque_nm: torque,
+        contact_m: contact,
+        pivot_world_m: pose.to_world(&st.pivot_m),
+        wheel_rate_n_per_m: stiffness::wheel_rate_n_per_m(st, beta),
+        secant_stiffness_n_per_m: match st.spring {
+            tracksim_suspension::SpringUnit::TorsionBar(_) => {
+                Some(stiffness::torsion_bar_stiffness_n_per_m(st, beta, 0.0))
+            }
+            _ => None,
+        },
+        strut_travel_m: st.spring.strut().map(|s| s.lever.travel_m(beta)),
+    })
+}
+
+/// Weight and world centre of gravity of the whole vehicle at a pose with given arm angles.
+fn mass_properties(v: &Vehicle, pose: &HullPose, betas: &[f64]) -> (f64, Vector3<f64>) {
+    let mut w = G * v.hull.mass_kg;
+    let mut moment = pose.to_world(&v.hull.cg_m) * w;
+    for (st, &beta) in v.stations.iter().zip(betas) {
+        let wa = G * st.arm.mass_kg;
+        let ww = G * st.wheel.mass_kg;
+        moment +=
+            pose.to_world(&st.arm_cg_m(beta)) * wa + pose.to_world(&st.wheel_centre_m(beta)) * ww;
+        w += wa + ww;
+    }
+    (w, moment / w)
+}
+
+struct Evaluation {
+    residual: Vector3<f64>,
+    loads: Vec<StationLoad>,
+    weight_n: f64,
+    cg: Vector3<f64>,
+}
+
+fn evaluate(v: &Vehicle, pose: &HullPose) -> Result<Evaluation, StaticsError> {
+    let loads = v
+        .stations
+        .iter()
+        .map(|st| station_load(st, pose))
+        .collect::<Result<Vec<_>, _>>()?;
+    let betas: Vec<f64> = loads.iter().map(|l| l.beta_rad).collect();
+    let (w, cg) = mass_properties(v, pose, &betas);
+    let (mut f, mut mx, mut my) = (-w, 0.0, 0.0);
+    for l in &loads {
+        f += l.load_n;
+        mx += l.load_n * (l.contact_m.y - cg.y);
+        my += l.load_n * (l.contact_m.x - cg.x);
+    }
+    Ok(Evaluation {
+        residual: Vector3::new(
+            f / w,
+            mx / (w * v.hull.size_m.y),
+            my / (w * v.hull.size_m.x),
+        ),
+        loads,
+        weight_n: w,
+        cg,
+    })
+}
+
+fn pose_of(x: &Vector3<f64>) -> HullPose {
+    HullPose {
+        clearance_m: x[0],
+        pitch_rad: x[1],
+        roll_rad: x[2],
+    }
+}
+
+/// Convergence: every relative residual below this.
+const TOLERANCE: f64 = 1e-13;
+const MAX_ITERATIONS: usize = 60;
+
+/// Solve the vehicle's static equilibrium on flat ground.
+///
+/// Unknowns: clearance, pitch, roll. Start: a level hull at the height where the loads carry the
+/// weight (bisection), then Newton with a central-difference Jacobian and a backtracking line search
+/// on the residual norm. At the solution every wheel must push on the ground, every arm lie between its
+/// stops and every strut keep gas volume; otherwise the error names the station.
+pub fn solve(v: &Vehicle) -> Result<Equilibrium, StaticsError> {
+    let mut x = Vector3::new(initial_clearance(v)?, 0.0, 0.0);
+    let mut eval = evaluate(v, &pose_of(&x))?;
+    let mut iterations = 0;
+    let steps = [1e-6, 1e-7, 1e-7];
+    while eval.residual.amax() > TOLERANCE {
+        if iterations == MAX_ITERATIONS {
+            return Err(StaticsError::Diverged {
+                iterations,
+                residual: eval.residual.amax(),
+            });
+        }
+        iterations += 1;
+        let mut jac = Matrix3::zeros();
+        for k in 0..3 {
+            let mut xp = x;
+            let mut xm = x;
+            xp[k] += steps[k];
+            xm[k] -= steps[k];
+            let rp = evaluate(v, &pose_of(&xp))?.residual;
+            let rm = evaluate(v, &pose_of(&xm))?.residual;
+            jac.set_column(k, &((rp - rm) / (2.0 * steps[k])));
+        }
+        let dx = jac.lu().solve(&(-eval.residual)).ok_or_else(|| {
+            StaticsError::NoEquilibrium(
+                "the equilibrium equations are singular (do both sides have wheels on the ground?)"
+                    .into(),
+            )
+        })?;
+        let norm0 = eval.residual.norm();
+        let mut alpha = 1.0;
+        loop {
+            let trial = x + alpha * dx;
+            if let Ok(e) = evaluate(v, &pose_of(&trial))
+                && e.residual.norm() < (1.0 - 1e-4 * alpha) * norm0
+            {
+                x = trial;
+                eval = e;
+                break;
+            }
+            alpha *= 0.5;
+            if alpha < 1e-8 {
+                // No descent left: accept the point if it is converged to rounding, else fail.
+                if norm0 < 1e3 * TOLERANCE {
+                    return finish(v, x, eval, iterations);
+                }
+                return Err(StaticsError::Diverged {
+                    iterations,
+                    residual: eval.residual.amax(),
+                });
+            }
+        }
+    }
+    finish(v, x, eval, iterations)
+}
+
+fn finish(
+    v: &Vehicle,
+    x: Vector3<f64>,
+    eval: Evaluation,
+    iterations: usize,
+) -> Result<Equilibrium, StaticsError> {
+    for (st, l) in v.stations.iter().zip(&eval.loads) {
+        check_station(st, l)?;
+    }
+    let pose = pose_of(&x);
+    Ok(Equilibrium {
+        hull_cg_height_m: pose.to_world(&v.hull.cg_m).z,
+        pose,
+        cg_world_m: eval.cg,
+        weight_n: eval.weight_n,
+        sprung_weight_n: G * v.hull.mass_kg,
+        residual: Residual::from_vector(&eval.residual),
+        stations: eval.loads,
+        iterations,
+    })
+}
+
+/// The checks that make an equilibrium physical, per station.
+pub(crate) fn check_station(st: &Station, l: &StationLoad) -> Result<(), StaticsError> {
+    if l.load_n <= 0.0 {
+        return Err(StaticsError::WheelOffGround {
+            station: st.label(),
+            key: st.key.clone(),
+            load_n: l.load_n,
+        });
+    }
+    let stop = |stop, stop_rad: f64| StaticsError::ArmOnStop {
+        station: st.label(),
+        key: st.key.clone(),
+        beta_deg: l.beta_rad.to_degrees(),
+        stop,
+        stop_deg: stop_rad.to_degrees(),
+    };
+    if l.beta_rad < st.arm.bump_stop_rad {
+        return Err(stop("bump", st.arm.bump_stop_rad));
+    }
+    if l.beta_rad > st.arm.rebound_stop_rad {
+        return Err(stop("rebound", st.arm.rebound_stop_rad));
+    }
+    if let (Some(strut), Some(travel)) = (st.spring.strut(), l.strut_travel_m)
+        && travel >= 0.98 * strut.max_travel_m()
+    {
+        return Err(StaticsError::StrutBottomed {
+            station: st.label(),
+            key: st.key.clone(),
+            travel_m: travel,
+            max_travel_m: strut.max_travel_m(),
+        });
+    }
+    Ok(())
+}
+
+/// The level-hull clearance at which the wheel loads add up to the weight, by bisection over the
+/// range where every wheel can touch the ground.
+fn initial_clearance(v: &Vehicle) -> Result<f64, StaticsError> {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for st in &v.stations {
+        // Level hull: the wheel centre is at pivot height − b·sin β, and must be at the wheel radius.
+        let base = st.wheel.radius_m - st.pivot_m.z;
+        lo = lo.max(base - st.arm.length_m * 0.999);
+        hi = hi.min(base + st.arm.length_m * 0.999);
+    }
+    if lo >= hi {
+        let st = v
+            .stations
+            .iter()
+            .max_by(|a, b| a.pivot_m.z.total_cmp(&b.pivot_m.z))
+            .expect("stations");
+        return Err(StaticsError::CannotReachGround {
+            station: st.label(),
+            key: st.key.clone(),
+            detail: "no hull height lets every wheel touch level ground: pivot heights and arm lengths do not overlap".into(),
+        });
+    }
+    let force = |c: f64| -> Result<f64, StaticsError> {
+        evaluate(v, &HullPose::level(c)).map(|e| e.residual[0])
+    };
+    let (f_lo, f_hi) = (force(lo)?, force(hi)?);
+    if f_lo < 0.0 {
+        return Err(StaticsError::NoEquilibrium(format!(
+            "the springs cannot carry the weight: even with the hull as low as every arm allows, the wheels carry only {:.1} % of it",
+            100.0 * (1.0 + f_lo)
+        )));
+    }
+    if f_hi > 0.0 {
+        return Err(StaticsError::NoEquilibrium(format!(
+            "the springs lift the vehicle clear: with the hull as high as every arm allows, the wheels still push {:.1} % of the weight",
+            100.0 * (1.0 + f_hi)
+        )));
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if force(mid)? > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-12 {
+            break;
+        }
+    }
+    Ok(0.5 * (lo + hi))
+}
