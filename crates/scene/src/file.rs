@@ -326,6 +326,7 @@ pub struct SettleFile {
     pub hull_angular_speed_tol_deg_s: Option<f64>,
     pub load_window_s: Option<f64>,
     pub load_steady_tol_rel: Option<f64>,
+    pub allow_arm_on_stop: Option<bool>,
 }
 
 #[derive(Debug, Default, Deserialize)]

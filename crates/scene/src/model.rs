@@ -404,6 +404,8 @@ pub struct SettleSettings {
     pub load_window_s: f64,
     /// Relative band the loads must stay in over the window.
     pub load_steady_tol_rel: f64,
+    /// Whether an arm may rest on a stop (otherwise that stops the run with an error).
+    pub allow_arm_on_stop: bool,
 }
 
 /// Output files a run writes.

@@ -794,12 +794,15 @@ struct Templates {
 impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
-            dt_s: 0.002,
+            // Measured on rapier 0.36 (docs/simulation.md): a 1/120 s step in 4 substeps with 8
+            // internal PGS iterations closes the arm joints to ~0.02 mm, and a 480 Hz ground contact
+            // keeps penetration to micrometres; rapier's defaults give 0.16 % load errors.
+            dt_s: 1.0 / 120.0,
             substeps: 4,
-            internal_pgs_iterations: 1,
+            internal_pgs_iterations: 8,
             warmstart_joints: true,
-            contact_natural_frequency_hz: 30.0,
-            contact_damping_ratio: 5.0,
+            contact_natural_frequency_hz: 480.0,
+            contact_damping_ratio: 10.0,
             threads: 1,
         }
     }
@@ -815,6 +818,7 @@ impl Default for SettleSettings {
             hull_angular_speed_tol_rad_s: 1e-3f64.to_radians() * 10.0,
             load_window_s: 0.5,
             load_steady_tol_rel: 0.002,
+            allow_arm_on_stop: false,
         }
     }
 }
