@@ -745,6 +745,7 @@ impl Resolver<'_> {
                 s.load_steady_tol_rel,
                 d.load_steady_tol_rel,
             )?,
+            allow_arm_on_stop: s.allow_arm_on_stop.unwrap_or(d.allow_arm_on_stop),
         })
     }
 
