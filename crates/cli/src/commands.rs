@@ -76,7 +76,7 @@ fn print_json(value: &impl Serialize) -> Result<()> {
 
 fn solve(scene: &Scene) -> Result<tracksim_statics::Equilibrium> {
     tracksim_statics::solve(&scene.vehicle)
-        .with_context(|| format!("{}: statics", scene.source.path))
+        .with_context(|| format!("{}: no static equilibrium", scene.source.path))
 }
 
 pub fn run(a: RunArgs) -> Result<()> {

@@ -36,9 +36,18 @@ pub fn torsion_bar_stiffness_n_per_m(st: &Station, beta_rad: f64, f: f64) -> f64
     bar.rate_nm_per_rad() * ratio / (b * lever)
 }
 
-/// Eq (3): eq (2) without rolling resistance, N/m.
+/// Eq (3), written out as printed: `π·G·d⁴·(β₀ − β)/(32·L_a·b²·(sin β₀ − sin β)·cos β)`, N/m.
 pub fn torsion_bar_stiffness_no_rolling_n_per_m(st: &Station, beta_rad: f64) -> f64 {
-    torsion_bar_stiffness_n_per_m(st, beta_rad, 0.0)
+    let bar = st.spring.bar();
+    let b = st.arm.length_m;
+    let (b0, beta) = (bar.free_angle_rad, beta_rad);
+    let g_pi_d4 = std::f64::consts::PI * bar.shear_modulus_pa * bar.diameter_m.powi(4);
+    let travel = if (b0 - beta).abs() < 1e-7 {
+        b0.cos()
+    } else {
+        (b0.sin() - beta.sin()) / (b0 - beta)
+    };
+    g_pi_d4 / (32.0 * bar.active_length_m * b * b * travel * beta.cos())
 }
 
 /// Eq (5): `c(β)/c_s` with `c_s` the eq (3) stiffness at the static angle `β_s`.
