@@ -11,11 +11,56 @@ use tracksim_statics::{DesignTarget, stiffness};
 
 use crate::output::{self, Table};
 use crate::scenes;
+use crate::simulate::{self, RunChoices};
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
-    /// Scene file (default: the embedded paper vehicle).
+    /// Scene file, or a folder to run every scene in it (default: the embedded paper vehicle).
     pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// One JSON object on stdout instead of the summary (single scenes only).
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SettleArgs {
+    /// Scene file.
+    pub scene: PathBuf,
+    #[command(flatten)]
+    pub sim: SimArgs,
+    /// One JSON object on stdout instead of the table (progress and logs go to stderr).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Options of every simulation command.
+#[derive(Args, Debug, Clone, Copy)]
+pub struct SimArgs {
+    /// Solver threads (default: the scene's `solver.threads`).
+    #[arg(long)]
+    pub threads: Option<u32>,
+    /// Start from the analytic equilibrium instead of the scene's start pose.
+    #[arg(long)]
+    pub from_statics: bool,
+    /// Settle the vehicle without its track (the scene's track section is ignored).
+    #[arg(long)]
+    pub no_track: bool,
+}
+
+impl SimArgs {
+    fn choices(&self, quiet: bool) -> Result<RunChoices> {
+        if self.threads == Some(0) {
+            bail!("--threads: must be at least 1");
+        }
+        Ok(RunChoices {
+            threads: self.threads,
+            from_statics: self.from_statics,
+            no_track: self.no_track,
+            quiet,
+        })
+    }
 }
 
 #[derive(Args, Debug)]
@@ -80,10 +125,116 @@ fn solve(scene: &Scene) -> Result<tracksim_statics::Equilibrium> {
 }
 
 pub fn run(a: RunArgs) -> Result<()> {
+    if let Some(dir) = a.scene.as_deref().filter(|p| p.is_dir()) {
+        if a.json {
+            bail!(
+                "--json takes a single scene, not the folder {}",
+                dir.display()
+            );
+        }
+        return run_folder(dir, &a.sim.choices(true)?);
+    }
     let scene = scenes::load(a.scene.as_deref())?;
-    let eq = solve(&scene)?;
-    print!("{}", output::statics_table(&scene, &eq));
+    let run = simulate::settle_scene(&scene, &a.sim.choices(false)?)?;
+    let json = simulate::settle_json(&scene, &run);
+    if let Some(path) = &scene.outputs.json {
+        let text = serde_json::to_string_pretty(&json)? + "\n";
+        write_whole(Path::new(path), text.as_bytes())
+            .with_context(|| format!("{}: outputs.json", scene.source.path))?;
+        eprintln!("wrote {path}");
+    }
+    if a.json {
+        print_json(&json)?;
+    } else {
+        print!("{}", simulate::settle_table(&scene, &run));
+        if scene.expect.is_empty() {
+            println!("(the scene has no [expect] section)");
+        } else {
+            print!("{}", simulate::verdict_lines(&run));
+        }
+    }
+    if !run.passed() {
+        let failed = run.verdicts.iter().filter(|v| !v.pass).count();
+        bail!(
+            "{}: {failed} of {} expectations failed",
+            scene.source.path,
+            run.verdicts.len()
+        );
+    }
     Ok(())
+}
+
+/// Every `*.toml` in a folder, one verdict line each; fails when any scene fails.
+fn run_folder(dir: &Path, choices: &RunChoices) -> Result<()> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    if paths.is_empty() {
+        bail!("{}: no scene files (*.toml)", dir.display());
+    }
+    let mut failed = 0;
+    for path in &paths {
+        let outcome = scenes::load(Some(path))
+            .and_then(|scene| Ok((simulate::settle_scene(&scene, choices)?, scene)));
+        match outcome {
+            Ok((run, scene)) => {
+                let r = &run.report;
+                let bad: Vec<_> = run
+                    .verdicts
+                    .iter()
+                    .filter(|v| !v.pass)
+                    .map(|v| format!("{}: {} (expected {})", v.name, v.measured, v.limit))
+                    .collect();
+                let pass = bad.is_empty() && !scene.expect.is_empty();
+                if !pass {
+                    failed += 1;
+                }
+                println!(
+                    "{} {}: {} in {:.2} s simulated ({} steps, {:.2} s wall), {}",
+                    if pass { "PASS" } else { "FAIL" },
+                    path.display(),
+                    if r.settled { "settled" } else { "not settled" },
+                    r.settle_sim_s,
+                    r.steps,
+                    r.wall_s,
+                    if scene.expect.is_empty() {
+                        "no [expect] section".to_string()
+                    } else if bad.is_empty() {
+                        format!("{} expectations hold", run.verdicts.len())
+                    } else {
+                        bad.join("; ")
+                    }
+                );
+            }
+            Err(e) => {
+                failed += 1;
+                println!(
+                    "FAIL {}: {}",
+                    path.display(),
+                    format!("{e:#}").replace('\n', " ")
+                );
+            }
+        }
+    }
+    if failed > 0 {
+        bail!("{failed} of {} scenes failed", paths.len());
+    }
+    println!("all {} scenes pass", paths.len());
+    Ok(())
+}
+
+pub fn settle(a: SettleArgs) -> Result<()> {
+    let scene = scenes::load(Some(&a.scene))?;
+    let run = simulate::settle_scene(&scene, &a.sim.choices(false)?)?;
+    if a.json {
+        print_json(&simulate::settle_json(&scene, &run))
+    } else {
+        print!("{}", simulate::settle_table(&scene, &run));
+        Ok(())
+    }
 }
 
 pub fn check(a: CheckArgs) -> Result<()> {

@@ -3,8 +3,11 @@
 //! the exit code (0 success, 1 failure; clap's own usage errors exit 2).
 
 mod commands;
+mod expect;
 mod output;
+mod progress;
 mod scenes;
+mod simulate;
 
 use std::process::ExitCode;
 
@@ -20,8 +23,11 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// The main job on a scene (the paper vehicle when none is given): for now its analytic statics.
+    /// The main job: settle a scene (the paper vehicle when none is given), print the summary, check
+    /// the scene's expectations and write its outputs. A folder runs every scene in it.
     Run(commands::RunArgs),
+    /// Settle a scene in the multibody simulation; loads against the analytic statics.
+    Settle(commands::SettleArgs),
     /// Load and validate a scene, and check that it has a static equilibrium.
     Check(commands::CheckArgs),
     /// Analytic static equilibrium: arm angles, wheel loads, hull pose.
@@ -37,6 +43,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(a) => commands::run(a),
+        Command::Settle(a) => commands::settle(a),
         Command::Check(a) => commands::check(a),
         Command::Statics(a) => commands::statics(a),
         Command::Design(a) => commands::design(a),

@@ -21,6 +21,7 @@ pub struct SceneFile {
     #[serde(default)]
     pub outputs: OutputsFile,
     pub reference: Option<ReferenceFile>,
+    pub expect: Option<ExpectFile>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -342,4 +343,22 @@ pub struct OutputsFile {
 pub struct ReferenceFile {
     /// A built-in table (`paper-table1`) or a CSV path relative to the scene file.
     pub wheel_loads: String,
+}
+
+/// What a run of this scene must show; `tracksim run` checks each given item.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectFile {
+    pub settled: Option<bool>,
+    pub settle_within_s: Option<f64>,
+    pub loads_vs_statics_rel: Option<f64>,
+    pub ground_reaction_vs_weight_rel: Option<f64>,
+    pub pitch_vs_statics_deg: Option<f64>,
+    pub roll_vs_statics_deg: Option<f64>,
+    pub pitch_deg: Option<[f64; 2]>,
+    pub roll_deg: Option<[f64; 2]>,
+    pub max_spring_law_error_rel: Option<f64>,
+    pub loads_n: Option<Vec<f64>>,
+    pub loads_tol_rel: Option<f64>,
+    pub loads_vs_reference_rel: Option<f64>,
 }

@@ -67,6 +67,8 @@ pub struct Scene {
     pub outputs: Outputs,
     /// Measured wheel loads to compare with.
     pub reference: Option<WheelLoadTable>,
+    /// What a run must show (empty when the scene has no `[expect]`).
+    pub expect: Expectations,
 }
 
 /// The file a scene was read from, and its text.
@@ -417,4 +419,38 @@ pub struct Outputs {
     pub json: Option<String>,
     /// Rate of 3D frames in the recording, Hz.
     pub record_rate_hz: f64,
+}
+
+/// A scene's own expectations of a run, each optional (`[expect]`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Expectations {
+    /// The run settles (or, when false, must not).
+    pub settled: Option<bool>,
+    /// Settled within this simulated time, s.
+    pub settle_within_s: Option<f64>,
+    /// Every wheel load within this relative band of the analytic statics.
+    pub loads_vs_statics_rel: Option<f64>,
+    /// Ground reaction within this relative band of the weight.
+    pub ground_reaction_vs_weight_rel: Option<f64>,
+    /// Hull pitch within this many degrees of the analytic statics.
+    pub pitch_vs_statics_deg: Option<f64>,
+    /// Hull roll within this many degrees of the analytic statics.
+    pub roll_vs_statics_deg: Option<f64>,
+    /// Hull pitch inside this band, degrees.
+    pub pitch_band_deg: Option<[f64; 2]>,
+    /// Hull roll inside this band, degrees.
+    pub roll_band_deg: Option<[f64; 2]>,
+    /// Simulated spring torque against the unit's law, relative.
+    pub max_spring_law_error_rel: Option<f64>,
+    /// Given wheel loads (vehicle order, both sides) with their relative tolerance, N.
+    pub loads_n: Option<(Vec<f64>, f64)>,
+    /// Every wheel load within this relative band of the reference table's calculated column.
+    pub loads_vs_reference_rel: Option<f64>,
+}
+
+impl Expectations {
+    /// True when the scene expects nothing.
+    pub fn is_empty(&self) -> bool {
+        *self == Expectations::default()
+    }
 }

@@ -86,7 +86,12 @@ impl Resolver<'_> {
             .as_ref()
             .map(|r| self.reference(r, &vehicle))
             .transpose()?;
+        let expect = match &file.expect {
+            Some(e) => self.expect(e, &vehicle, reference.is_some())?,
+            None => Expectations::default(),
+        };
         Ok(Scene {
+            expect,
             name: file
                 .name
                 .clone()
@@ -782,6 +787,80 @@ impl Resolver<'_> {
             ));
         }
         Ok(table)
+    }
+}
+
+impl Resolver<'_> {
+    fn expect(&self, e: &ExpectFile, vehicle: &Vehicle, has_reference: bool) -> R<Expectations> {
+        let pos = |key: &str, v: Option<f64>| {
+            v.map(|v| self.positive(&format!("expect.{key}"), v))
+                .transpose()
+        };
+        let band = |key: &str, v: Option<[f64; 2]>| -> R<Option<[f64; 2]>> {
+            match v {
+                Some([lo, hi]) => {
+                    self.finite(&format!("expect.{key}[0]"), lo)?;
+                    self.finite(&format!("expect.{key}[1]"), hi)?;
+                    if lo > hi {
+                        return Err(self.err(
+                            format!("expect.{key}"),
+                            format!("the band [{lo}, {hi}] is upside down"),
+                        ));
+                    }
+                    Ok(Some([lo, hi]))
+                }
+                None => Ok(None),
+            }
+        };
+        let loads_n = match (&e.loads_n, e.loads_tol_rel) {
+            (None, None) => None,
+            (Some(q), Some(tol)) => {
+                let n = vehicle.stations.len();
+                let per_side = vehicle.side(Side::Left).count();
+                let q = if q.len() == n {
+                    q.clone()
+                } else if q.len() == per_side && vehicle.side(Side::Right).count() == per_side {
+                    q.iter().chain(q.iter()).copied().collect()
+                } else {
+                    return Err(self.err("expect.loads_n", format!("{} loads given; give one per station of a side ({per_side}) or one per station ({n})", q.len())));
+                };
+                for (i, v) in q.iter().enumerate() {
+                    self.positive(&format!("expect.loads_n[{i}]"), *v)?;
+                }
+                Some((q, self.positive("expect.loads_tol_rel", tol)?))
+            }
+            (Some(_), None) => {
+                return Err(self.err("expect.loads_tol_rel", "expect.loads_n needs its tolerance"));
+            }
+            (None, Some(_)) => {
+                return Err(self.err(
+                    "expect.loads_n",
+                    "expect.loads_tol_rel given without the loads",
+                ));
+            }
+        };
+        if e.loads_vs_reference_rel.is_some() && !has_reference {
+            return Err(self.err(
+                "expect.loads_vs_reference_rel",
+                "the scene has no [reference] table to compare with",
+            ));
+        }
+        Ok(Expectations {
+            settled: e.settled,
+            settle_within_s: pos("settle_within_s", e.settle_within_s)?,
+            loads_vs_statics_rel: pos("loads_vs_statics_rel", e.loads_vs_statics_rel)?,
+            ground_reaction_vs_weight_rel: pos(
+                "ground_reaction_vs_weight_rel",
+                e.ground_reaction_vs_weight_rel,
+            )?,
+            pitch_vs_statics_deg: pos("pitch_vs_statics_deg", e.pitch_vs_statics_deg)?,
+            roll_vs_statics_deg: pos("roll_vs_statics_deg", e.roll_vs_statics_deg)?,
+            pitch_band_deg: band("pitch_deg", e.pitch_deg)?,
+            roll_band_deg: band("roll_deg", e.roll_deg)?,
+            max_spring_law_error_rel: pos("max_spring_law_error_rel", e.max_spring_law_error_rel)?,
+            loads_n,
+            loads_vs_reference_rel: pos("loads_vs_reference_rel", e.loads_vs_reference_rel)?,
+        })
     }
 }
 

@@ -1,0 +1,238 @@
+//! `settle` and `run`: a scene settled in the multibody simulation, against its analytic statics and
+//! its own expectations.
+
+use anyhow::{Context, Result, bail};
+use serde::Serialize;
+use tracksim_scene::{InitialPose, Scene};
+use tracksim_sim::{Diagnostics, HullPoseReport, SettleReport, SimOptions, Simulation};
+use tracksim_statics::Equilibrium;
+
+use crate::expect::{self, Verdict};
+use crate::output::{Table, pct};
+use crate::progress::Progress;
+
+/// How to run a scene, from the command line.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunChoices {
+    /// Worker threads (None: the scene's).
+    pub threads: Option<u32>,
+    /// Start from the analytic equilibrium.
+    pub from_statics: bool,
+    /// Settle without the scene's track.
+    pub no_track: bool,
+    /// No progress output.
+    pub quiet: bool,
+}
+
+/// A settled scene, with its analytic statics and its expectations checked.
+pub struct SimRun {
+    /// The simulation's report.
+    pub report: SettleReport,
+    /// The analytic equilibrium (None when it has none).
+    pub statics: Option<Equilibrium>,
+    /// The scene's expectations.
+    pub verdicts: Vec<Verdict>,
+}
+
+impl SimRun {
+    /// True when every expectation holds.
+    pub fn passed(&self) -> bool {
+        self.verdicts.iter().all(|v| v.pass)
+    }
+}
+
+/// Settle one scene.
+pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
+    if scene.track.is_some() && !choices.no_track {
+        bail!(
+            "{}: this scene has a track, and the track model is not built yet: run it with --no-track to settle the vehicle on its road wheels",
+            scene.source.path
+        );
+    }
+    let options = SimOptions {
+        initial_pose: choices.from_statics.then_some(InitialPose::Statics),
+        threads: choices.threads,
+        ..SimOptions::default()
+    };
+    let mut sim = Simulation::new(scene, &options)
+        .with_context(|| format!("{}: building the simulation", scene.source.path))?;
+    let mut progress = Progress::new(&scene.name, choices.quiet);
+    let report = sim
+        .settle(|t, fraction| progress.update(t, fraction))
+        .with_context(|| format!("{}: settling", scene.source.path))?;
+    progress.finish();
+    let statics = tracksim_statics::solve(&scene.vehicle).ok();
+    let verdicts = expect::evaluate(scene, &report, statics.as_ref());
+    Ok(SimRun {
+        report,
+        statics,
+        verdicts,
+    })
+}
+
+/// `settle --json`: a contract read by other tools. Keys may be added, never removed.
+#[derive(Serialize)]
+pub struct SettleJson {
+    scene: String,
+    scene_file: String,
+    settled: bool,
+    initial_pose: &'static str,
+    settle_sim_s: f64,
+    wall_s: f64,
+    steps: u64,
+    dt_s: f64,
+    bodies: usize,
+    joints: usize,
+    threads: u32,
+    weight_n: f64,
+    ground_reaction_n: f64,
+    hull: HullPoseReport,
+    analytic_hull: Option<AnalyticHullJson>,
+    stations: Vec<SettleStationJson>,
+    diagnostics: Diagnostics,
+    expectations: Vec<Verdict>,
+}
+
+#[derive(Serialize)]
+struct AnalyticHullJson {
+    pitch_deg: f64,
+    roll_deg: f64,
+    heave_m: f64,
+    clearance_m: f64,
+}
+
+#[derive(Serialize)]
+struct SettleStationJson {
+    side: &'static str,
+    index: usize,
+    beta_deg: f64,
+    load_n: f64,
+    spring_torque_nm: f64,
+    analytic_load_n: Option<f64>,
+    analytic_beta_deg: Option<f64>,
+    load_error_rel: Option<f64>,
+}
+
+/// The JSON of a settled scene.
+pub fn settle_json(scene: &Scene, run: &SimRun) -> SettleJson {
+    let r = &run.report;
+    SettleJson {
+        scene: scene.name.clone(),
+        scene_file: scene.source.path.clone(),
+        settled: r.settled,
+        initial_pose: r.initial_pose,
+        settle_sim_s: r.settle_sim_s,
+        wall_s: r.wall_s,
+        steps: r.steps,
+        dt_s: r.dt_s,
+        bodies: r.bodies,
+        joints: r.joints,
+        threads: r.threads,
+        weight_n: r.weight_n,
+        ground_reaction_n: r.ground_reaction_n,
+        hull: r.hull.clone(),
+        analytic_hull: run.statics.as_ref().map(|eq| AnalyticHullJson {
+            pitch_deg: eq.pose.pitch_rad.to_degrees(),
+            roll_deg: eq.pose.roll_rad.to_degrees(),
+            heave_m: eq.hull_cg_height_m,
+            clearance_m: eq.pose.clearance_m,
+        }),
+        stations: r
+            .stations
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let a = run.statics.as_ref().map(|eq| &eq.stations[i]);
+                SettleStationJson {
+                    side: s.side,
+                    index: s.index,
+                    beta_deg: s.beta_deg,
+                    load_n: s.load_n,
+                    spring_torque_nm: s.spring_torque_nm,
+                    analytic_load_n: a.map(|a| a.load_n),
+                    analytic_beta_deg: a.map(|a| a.beta_rad.to_degrees()),
+                    load_error_rel: a.map(|a| (s.load_n - a.load_n) / a.load_n),
+                }
+            })
+            .collect(),
+        diagnostics: r.diagnostics.clone(),
+        expectations: run.verdicts.clone(),
+    }
+}
+
+/// The readable summary of a settled scene.
+pub fn settle_table(scene: &Scene, run: &SimRun) -> String {
+    let r = &run.report;
+    let mut out = format!(
+        "scene {} ({}), {} bodies, {} joints, {} thread(s), start: {}\n",
+        scene.name, scene.source.path, r.bodies, r.joints, r.threads, r.initial_pose
+    );
+    let mut t = Table::new(&[
+        "station",
+        "beta_deg",
+        "load_N",
+        "analytic_N",
+        "diff_%",
+        "torque_Nm",
+    ]);
+    for (i, s) in r.stations.iter().enumerate() {
+        let a = run.statics.as_ref().map(|eq| eq.stations[i].load_n);
+        t.row(vec![
+            s.label.clone(),
+            format!("{:.3}", s.beta_deg),
+            format!("{:.1}", s.load_n),
+            a.map_or("-".into(), |a| format!("{a:.1}")),
+            a.map_or("-".into(), |a| pct(s.load_n, a)),
+            format!("{:.0}", s.spring_torque_nm),
+        ]);
+    }
+    out.push_str(&t.render());
+    out.push_str(&format!(
+        "hull: pitch {:+.4}°, roll {:+.4}°, CG height {:.4} m, clearance {:.4} m",
+        r.hull.pitch_deg, r.hull.roll_deg, r.hull.heave_m, r.hull.clearance_m
+    ));
+    if let Some(eq) = &run.statics {
+        out.push_str(&format!(
+            " (analytic: pitch {:+.4}°, roll {:+.4}°, CG height {:.4} m)",
+            eq.pose.pitch_rad.to_degrees(),
+            eq.pose.roll_rad.to_degrees(),
+            eq.hull_cg_height_m
+        ));
+    }
+    out.push_str(&format!(
+        "\nground reaction {:.1} N for a weight of {:.1} N ({})\n",
+        r.ground_reaction_n,
+        r.weight_n,
+        pct(r.ground_reaction_n, r.weight_n)
+    ));
+    out.push_str(&format!(
+        "{} after {:.3} s simulated, {} steps of {:.4} s, {:.3} s wall\n",
+        if r.settled { "settled" } else { "NOT settled" },
+        r.settle_sim_s,
+        r.steps,
+        r.dt_s,
+        r.wall_s
+    ));
+    out.push_str(&format!(
+        "diagnostics: spring law {:.1e}, hull speed {:.1e} m/s, load drift {:.1e}\n",
+        r.diagnostics.max_spring_law_error_rel,
+        r.diagnostics.max_hull_speed_mps,
+        r.diagnostics.load_drift_rel
+    ));
+    out
+}
+
+/// The expectations, one line each.
+pub fn verdict_lines(run: &SimRun) -> String {
+    let mut out = String::new();
+    for v in &run.verdicts {
+        out.push_str(&format!(
+            "{} {}: {} (expected {})\n",
+            if v.pass { "pass" } else { "FAIL" },
+            v.name,
+            v.measured,
+            v.limit
+        ));
+    }
+    out
+}

@@ -1,0 +1,68 @@
+use tracksim_scene::InitialPose;
+
+/// Run-time choices that are not part of the scene file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SimOptions {
+    /// Start pose; `None` takes `scene.settle.initial_pose` (the CLI's `--from-statics` sets
+    /// `Some(InitialPose::Statics)`).
+    pub initial_pose: Option<InitialPose>,
+    /// Worker threads; `None` takes `scene.solver.threads`.
+    pub threads: Option<u32>,
+    /// Damping that only speeds up settling.
+    pub aids: SettlingAids,
+}
+
+/// Damping added to reach rest sooner. All of it is proportional to a velocity, so it vanishes at
+/// rest and does not bias the statics (measured: no change of the loads beyond 1e-5 relative). Later
+/// runs that drive the vehicle switch it off ([`crate::Simulation::set_aids_enabled`]).
+///
+/// - An explicit rotary damper on every arm, `−c·β̇`, with `c = ζ·2·√(k_w·m)·(b·cos β)²`: `k_w` is the
+///   station's tangent wheel rate ([`tracksim_statics::stiffness::wheel_rate_n_per_m`]) at the static
+///   arm angle (the start angle when the statics have no solution), `m` the hull mass shared equally
+///   among the stations, `b·cos β` the lever from arm rate to vertical wheel speed. This is `ζ` of
+///   critical for the heave of a hull share on that wheel.
+/// - Hull linear and angular velocity damping (rapier's implicit body damping), 1/s.
+/// - Frictionless ground while [`crate::Simulation::settle`] runs (the scene's friction is restored
+///   when it returns). The statics assume that a wheel at rest takes no horizontal force; with
+///   friction, the lateral slip of the contacts while the hull rolls and sinks locks lateral forces
+///   in (statically indeterminate), and a rolled hull settles off the analytic pose (measured on
+///   `mixed-5wheel-asymmetric`: roll 0.02° off and loads 0.09 % off with friction, 0.0002° and
+///   0.003 % without). At the frictionless rest every contact force is vertical, so turning
+///   friction back on changes nothing, and [`crate::Simulation::hold`] checks that the vehicle
+///   then stays put with friction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SettlingAids {
+    /// Master switch.
+    pub enabled: bool,
+    /// Fraction of critical damping of each arm damper. Default 0.6 (the prototype's 6000 N·m·s/rad
+    /// on its 40 t vehicle is 0.62 of critical by this rule).
+    pub arm_damping_ratio: f64,
+    /// Hull linear damping, 1/s. Default 5.
+    pub hull_linear_damping_per_s: f64,
+    /// Hull angular damping, 1/s. Default 5.
+    pub hull_angular_damping_per_s: f64,
+    /// Settle on frictionless ground (restored afterwards). Default true.
+    pub frictionless_settle: bool,
+}
+
+impl Default for SettlingAids {
+    fn default() -> Self {
+        SettlingAids {
+            enabled: true,
+            arm_damping_ratio: 0.6,
+            hull_linear_damping_per_s: 5.0,
+            hull_angular_damping_per_s: 5.0,
+            frictionless_settle: true,
+        }
+    }
+}
+
+impl SettlingAids {
+    /// No aids at all.
+    pub fn off() -> SettlingAids {
+        SettlingAids {
+            enabled: false,
+            ..SettlingAids::default()
+        }
+    }
+}

@@ -1,0 +1,334 @@
+//! Settling to rest, and holding the settled vehicle parked.
+
+use std::collections::VecDeque;
+use std::time::Instant;
+
+use tracksim_scene::InitialPose;
+
+use crate::{SimError, Simulation};
+
+/// The spring-law error (applied elastic torque against the unit's law at the measured angle)
+/// must be below this, relative, for a run to count as settled.
+pub const SPRING_LAW_TOL_REL: f64 = 1e-5;
+
+/// Hull pose at the end of a run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HullPoseReport {
+    /// Degrees, about y, positive nose down.
+    pub pitch_deg: f64,
+    /// Degrees, about x, positive right side down.
+    pub roll_deg: f64,
+    /// World z of the hull's centre of gravity, m.
+    pub heave_m: f64,
+    /// World z of the hull origin (belly centre), m.
+    pub clearance_m: f64,
+}
+
+/// One station at the end of a run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StationReport {
+    /// `left` or `right`.
+    pub side: &'static str,
+    /// 1 at the front.
+    pub index: usize,
+    /// `L3`.
+    pub label: String,
+    /// `vehicle.left[2]`.
+    pub key: String,
+    /// Arm angle, degrees.
+    pub beta_deg: f64,
+    /// Wheel vertical load, N.
+    pub load_n: f64,
+    /// Elastic torque applied in the last step, N·m.
+    pub spring_torque_nm: f64,
+}
+
+/// The solver's own errors at the end of a run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Diagnostics {
+    /// Largest `|T_applied − T(β)|/|T(β)|` over the stations: the elastic torque applied in the last
+    /// step against the unit's law at the final measured `β`.
+    pub max_spring_law_error_rel: f64,
+    /// Largest hull speed over the load window that ends the run, m/s.
+    pub max_hull_speed_mps: f64,
+    /// Largest `(max − min)/mean` of a wheel load over that window.
+    pub load_drift_rel: f64,
+    /// Largest track pin separation, m (no track yet: `None`).
+    pub max_pin_gap_m: Option<f64>,
+}
+
+/// Result of [`Simulation::settle`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SettleReport {
+    /// Whether every settle criterion held before `settle.max_time_s`.
+    pub settled: bool,
+    /// `drop` or `statics`.
+    pub initial_pose: &'static str,
+    /// Simulated time taken, s.
+    pub settle_sim_s: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Step, s.
+    pub dt_s: f64,
+    /// Dynamic bodies.
+    pub bodies: usize,
+    /// Joints.
+    pub joints: usize,
+    /// Solver threads.
+    pub threads: u32,
+    /// Weight, N.
+    pub weight_n: f64,
+    /// Sum of the wheel loads, N.
+    pub ground_reaction_n: f64,
+    /// Hull pose.
+    pub hull: HullPoseReport,
+    /// Per station, left from the front, then right.
+    pub stations: Vec<StationReport>,
+    /// Solver errors.
+    pub diagnostics: Diagnostics,
+}
+
+/// Result of [`Simulation::hold`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HoldReport {
+    /// Simulated time held, s.
+    pub duration_s: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Displacement of the hull's centre of gravity (world x, y, z), m.
+    pub hull_displacement_m: [f64; 3],
+    /// Its length, m.
+    pub hull_displacement_norm_m: f64,
+    /// Change of pitch, degrees.
+    pub pitch_change_deg: f64,
+    /// Change of roll, degrees.
+    pub roll_change_deg: f64,
+    /// Hull speed at the end, m/s.
+    pub final_hull_speed_mps: f64,
+    /// Largest `|Q_end − Q_start|/Q_start` over the wheels.
+    pub max_load_change_rel: f64,
+}
+
+/// Loads and hull speeds over the last `len` steps.
+struct Window {
+    len: usize,
+    loads: VecDeque<Vec<f64>>,
+    speeds: VecDeque<(f64, f64)>,
+}
+
+impl Window {
+    fn new(len: usize) -> Window {
+        Window {
+            len,
+            loads: VecDeque::with_capacity(len + 1),
+            speeds: VecDeque::with_capacity(len + 1),
+        }
+    }
+
+    fn push(&mut self, loads: Vec<f64>, speed: f64, angular_speed: f64) {
+        self.loads.push_back(loads);
+        self.speeds.push_back((speed, angular_speed));
+        if self.loads.len() > self.len {
+            self.loads.pop_front();
+            self.speeds.pop_front();
+        }
+    }
+
+    fn full(&self) -> bool {
+        self.loads.len() == self.len
+    }
+
+    /// Largest `(max − min)/mean` of a wheel's load (infinite when a mean is not positive).
+    fn drift(&self) -> f64 {
+        let Some(first) = self.loads.front() else {
+            return f64::INFINITY;
+        };
+        let n = self.loads.len() as f64;
+        (0..first.len())
+            .map(|k| {
+                let (mut lo, mut hi, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
+                for l in &self.loads {
+                    lo = lo.min(l[k]);
+                    hi = hi.max(l[k]);
+                    sum += l[k];
+                }
+                let mean = sum / n;
+                if mean > 0.0 {
+                    (hi - lo) / mean
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Largest hull speed and angular speed over the window.
+    fn max_speeds(&self) -> (f64, f64) {
+        self.speeds.iter().fold((0.0, 0.0), |(v, w), &(a, b)| {
+            (f64::max(v, a), f64::max(w, b))
+        })
+    }
+}
+
+impl Simulation {
+    fn loads(&self) -> Vec<f64> {
+        self.stations.iter().map(|s| s.load_n).collect()
+    }
+
+    /// Step until the vehicle is at rest per `scene.settle`, or `settle.max_time_s` of simulated
+    /// time has passed (then `settled` is false; that is not an error).
+    ///
+    /// Settled means: over the last `load_window_s` (the window), the hull speed stayed below
+    /// `hull_speed_tol_mps` and its angular speed below `hull_angular_speed_tol_rad_s`, and every
+    /// wheel load stayed within `load_steady_tol_rel` of its mean (max − min over mean, with a
+    /// positive mean); and at the last step the spring-law error is below [`SPRING_LAW_TOL_REL`].
+    ///
+    /// `progress(sim_time_s, fraction)` is called after every step with the simulated time since
+    /// the call and its fraction of `max_time_s`.
+    ///
+    /// With [`crate::SettlingAids::frictionless_settle`] (and the aids enabled) the ground is
+    /// frictionless while this runs; the scene's friction is back when it returns.
+    pub fn settle(&mut self, progress: impl FnMut(f64, f64)) -> Result<SettleReport, SimError> {
+        let release = self.aids().enabled && self.aids().frictionless_settle;
+        let friction = self.ground_friction();
+        if release {
+            self.set_ground_friction(0.0);
+        }
+        let result = self.settle_inner(progress);
+        if release {
+            self.set_ground_friction(friction);
+        }
+        result
+    }
+
+    fn settle_inner(
+        &mut self,
+        mut progress: impl FnMut(f64, f64),
+    ) -> Result<SettleReport, SimError> {
+        let cfg = self.scene.settle;
+        let dt = self.dt_s();
+        let window_steps = ((cfg.load_window_s / dt).ceil() as usize).max(2);
+        let max_steps = (cfg.max_time_s / dt).ceil() as u64;
+        let (t_start, steps_start) = (self.time_s, self.steps);
+        let wall = Instant::now();
+        let mut window = Window::new(window_steps);
+        let mut settled = false;
+        for _ in 0..max_steps {
+            self.step()?;
+            let hull = self.hull_state();
+            window.push(self.loads(), hull.speed_mps, hull.angular_speed_rad_s);
+            let t = self.time_s - t_start;
+            progress(t, (t / cfg.max_time_s).min(1.0));
+            if !window.full() {
+                continue;
+            }
+            let (v, w) = window.max_speeds();
+            if v < cfg.hull_speed_tol_mps
+                && w < cfg.hull_angular_speed_tol_rad_s
+                && window.drift() < cfg.load_steady_tol_rel
+                && self.spring_law_error_rel() < SPRING_LAW_TOL_REL
+            {
+                settled = true;
+                break;
+            }
+        }
+        let wall_s = wall.elapsed().as_secs_f64();
+        let hull = self.hull_state();
+        Ok(SettleReport {
+            settled,
+            initial_pose: match self.initial_pose() {
+                InitialPose::Drop => "drop",
+                InitialPose::Statics => "statics",
+            },
+            settle_sim_s: self.time_s - t_start,
+            steps: self.steps - steps_start,
+            wall_s,
+            dt_s: dt,
+            bodies: self.body_count(),
+            joints: self.joint_count(),
+            threads: self.threads(),
+            weight_n: self.weight_n(),
+            ground_reaction_n: self.ground_reaction_n(),
+            hull: HullPoseReport {
+                pitch_deg: hull.pitch_deg,
+                roll_deg: hull.roll_deg,
+                heave_m: hull.heave_m,
+                clearance_m: hull.clearance_m,
+            },
+            stations: self
+                .station_states()
+                .into_iter()
+                .map(|s| StationReport {
+                    side: s.side,
+                    index: s.index,
+                    label: s.label,
+                    key: s.key,
+                    beta_deg: s.beta_rad.to_degrees(),
+                    load_n: s.load_n,
+                    spring_torque_nm: s.spring_torque_nm,
+                })
+                .collect(),
+            diagnostics: Diagnostics {
+                max_spring_law_error_rel: self.spring_law_error_rel(),
+                max_hull_speed_mps: window.max_speeds().0,
+                load_drift_rel: window.drift(),
+                max_pin_gap_m: None,
+            },
+        })
+    }
+
+    /// Keep simulating `duration_s` more seconds as things stand (the parked-vehicle check: nothing
+    /// drives the vehicle; the settling aids stay as they are, and free-spinning wheels have no
+    /// brakes, so the hull damping stands in for them). Reports how far the hull moved.
+    pub fn hold(
+        &mut self,
+        duration_s: f64,
+        mut progress: impl FnMut(f64, f64),
+    ) -> Result<HoldReport, SimError> {
+        let dt = self.dt_s();
+        let n = (duration_s / dt).round().max(0.0) as u64;
+        let start = self.hull_state();
+        let loads0 = self.loads();
+        let (t_start, steps_start) = (self.time_s, self.steps);
+        let wall = Instant::now();
+        for _ in 0..n {
+            self.step()?;
+            let t = self.time_s - t_start;
+            progress(
+                t,
+                if duration_s > 0.0 {
+                    (t / duration_s).min(1.0)
+                } else {
+                    1.0
+                },
+            );
+        }
+        let end = self.hull_state();
+        let d = [
+            end.cg_m[0] - start.cg_m[0],
+            end.cg_m[1] - start.cg_m[1],
+            end.cg_m[2] - start.cg_m[2],
+        ];
+        let max_load_change_rel = self
+            .loads()
+            .iter()
+            .zip(&loads0)
+            .map(|(q, q0)| (q - q0).abs() / q0.abs().max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+        Ok(HoldReport {
+            duration_s: self.time_s - t_start,
+            steps: self.steps - steps_start,
+            wall_s: wall.elapsed().as_secs_f64(),
+            hull_displacement_m: d,
+            hull_displacement_norm_m: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
+            pitch_change_deg: end.pitch_deg - start.pitch_deg,
+            roll_change_deg: end.roll_deg - start.roll_deg,
+            final_hull_speed_mps: end.speed_mps,
+            max_load_change_rel,
+        })
+    }
+}
