@@ -2,9 +2,11 @@
 //! Every command returns `anyhow::Result`; [`main`] is the one place that prints an error and picks
 //! the exit code (0 success, 1 failure; clap's own usage errors exit 2).
 
+mod bench;
 mod commands;
 mod expect;
 mod output;
+mod plate_test;
 mod progress;
 mod scenes;
 mod simulate;
@@ -34,6 +36,10 @@ enum Command {
     Statics(commands::StaticsArgs),
     /// Find the torsion-bar free angles that hold the hull level at a clearance.
     Design(commands::DesignArgs),
+    /// The bevameter: a plate pressed into soil and unloaded; pressure against sinkage.
+    PlateTest(plate_test::PlateTestArgs),
+    /// Time to settle: medians over repeated runs, with 1 and 2 threads.
+    Bench(bench::BenchArgs),
     /// Road-arm stiffness against arm angle for every station (eq 2, 3, 5; Figure 4).
     Stiffness(commands::StiffnessArgs),
 }
@@ -48,16 +54,13 @@ pub fn main() -> ExitCode {
         Command::Statics(a) => commands::statics(a),
         Command::Design(a) => commands::design(a),
         Command::Stiffness(a) => commands::stiffness(a),
+        Command::Bench(a) => bench::bench(a),
+        Command::PlateTest(a) => plate_test::plate_test(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         // A closed pipe (`tracksim statics --json | head`) is not a failure of ours.
-        Err(e)
-            if e.downcast_ref::<std::io::Error>()
-                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
-        {
-            ExitCode::SUCCESS
-        }
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
             for cause in e.chain().skip(1) {
@@ -66,4 +69,14 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    use std::io::ErrorKind::BrokenPipe;
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == BrokenPipe)
+            || c.downcast_ref::<serde_json::Error>()
+                .is_some_and(|j| j.io_error_kind() == Some(BrokenPipe))
+    })
 }

@@ -1,0 +1,792 @@
+//! The soil grid of one patch: node state, the per-step contact query and the read-outs.
+
+use std::ops::Range;
+
+use nalgebra::{Point3, Vector2, Vector3};
+use serde::Serialize;
+use tracksim_scene::{Soil, SoilPatch};
+
+use crate::shape::{ContactShape, RigidMotion, XyBounds};
+
+/// Why a grid could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SoilError {
+    /// The patch rectangle is empty or not finite.
+    #[error("soil patch rectangle is empty: x {x_min}..{x_max} m, y {y_min}..{y_max} m")]
+    EmptyPatch {
+        /// m.
+        x_min: f64,
+        /// m.
+        x_max: f64,
+        /// m.
+        y_min: f64,
+        /// m.
+        y_max: f64,
+    },
+    /// The node spacing is not a positive finite length.
+    #[error("soil node spacing must be positive, got {0} m")]
+    BadSpacing(f64),
+    /// A soil parameter is out of range.
+    #[error("soil parameter {name} out of range: {value}")]
+    BadSoil {
+        /// Parameter name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
+/// How the Bekker width `b` of a contact patch is found.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub enum BekkerWidth {
+    /// The smaller side of the rectangle with the same area and second moments as the patch's cells:
+    /// `b = √(12·λ_min/A)` with `λ_min` the smaller principal second moment. Exact for rectangles
+    /// in any orientation (plates, shoes, a whole track's footprint); √3·r for a disc of radius r.
+    SmallerSide,
+    /// Chrono SCM's rule: `b = 2·A/P` with `A`, `P` the area and perimeter of the convex hull of the
+    /// patch's node centres. Gives r for a disc and B·L/(B+L) for a B×L rectangle.
+    ScmHull,
+    /// A fixed width, m (for example the track width, given by the caller).
+    Fixed(f64),
+}
+
+/// How the shear displacement is kept and what direction the shear stress takes.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub enum ShearRule {
+    /// Chrono SCM: scalar `j += |v_t|·dt`; the stress opposes the current slip velocity (and
+    /// vanishes when the slip velocity does).
+    Scm,
+    /// A vector `j⃗ += v_t·dt` whose length is capped at `cap_over_k·K`; the stress opposes `j⃗`.
+    /// Under monotonic slip identical to [`ShearRule::Scm`]; at rest it keeps the stress the soil
+    /// was sheared to (a soil spring of stiffness ≈ τ_max/K per unit area), which an explicit
+    /// coupling integrates without chatter.
+    Vector {
+        /// Cap on `|j⃗|` in units of the Janosi modulus `K` (7 keeps τ within 0.1 % of τ_max).
+        cap_over_k: f64,
+    },
+}
+
+/// Grid options beyond the patch itself.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SoilGridOptions {
+    /// World z of the undisturbed soil surface, m.
+    pub surface_z_m: f64,
+    /// Rule for the Bekker width `b`.
+    pub bekker_width: BekkerWidth,
+    /// Shear displacement rule.
+    pub shear: ShearRule,
+}
+
+impl Default for SoilGridOptions {
+    fn default() -> Self {
+        SoilGridOptions {
+            surface_z_m: 0.0,
+            bekker_width: BekkerWidth::SmallerSide,
+            shear: ShearRule::Vector { cap_over_k: 7.0 },
+        }
+    }
+}
+
+/// State of one node, as last computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct NodeState {
+    /// Depth of the soil surface below the undisturbed level, m: the body's penetration while loaded,
+    /// the plastic sinkage otherwise.
+    pub sinkage_m: f64,
+    /// Permanent (plastic) sinkage, the rut left when unloaded, m.
+    pub plastic_sinkage_m: f64,
+    /// Largest sinkage reached so far (the memory), m.
+    pub memory_sinkage_m: f64,
+    /// Pressure reached at the memory sinkage; loading beyond it is plastic again, Pa.
+    pub yield_pressure_pa: f64,
+    /// Shear displacement `j` (x, y) of the current contact episode, m.
+    pub shear_displacement_m: [f64; 2],
+    /// Normal pressure on the body, damping included, Pa.
+    pub pressure_pa: f64,
+    /// Shear stress magnitude on the body, Pa.
+    pub shear_stress_pa: f64,
+    /// Whether a body loads the node this step.
+    pub in_contact: bool,
+}
+
+/// One body's request to the grid for a step.
+#[derive(Clone, Copy)]
+pub struct BodyQuery<'a> {
+    /// Its underside at the current pose.
+    pub shape: &'a dyn ContactShape,
+    /// Its velocity field; `motion.point` is the moment's reference point.
+    pub motion: RigidMotion,
+}
+
+/// The soil's action on one body for a step.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BodyForce {
+    /// Total force on the body, world frame, N.
+    pub force: Vector3<f64>,
+    /// Total moment on the body about `BodyQuery::motion.point`, world frame, N·m.
+    pub moment: Vector3<f64>,
+    /// Loaded area under the body, m².
+    pub contact_area_m2: f64,
+    /// Number of loaded nodes.
+    pub node_count: usize,
+    /// Largest sinkage under the body, m.
+    pub max_sinkage_m: f64,
+    /// Mean sinkage under the body (over loaded nodes), m.
+    pub mean_sinkage_m: f64,
+    /// Largest normal pressure under the body, Pa.
+    pub peak_pressure_pa: f64,
+    /// This body's entries in [`SoilGrid::node_contacts`].
+    pub contacts: Range<usize>,
+}
+
+impl BodyForce {
+    /// Mean normal pressure over the loaded area (vertical force / area), Pa; 0 without contact.
+    pub fn mean_pressure_pa(&self) -> f64 {
+        if self.contact_area_m2 > 0.0 {
+            self.force.z / self.contact_area_m2
+        } else {
+            0.0
+        }
+    }
+}
+
+/// One loaded node's contribution, to apply at `point` on body `body`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NodeContact {
+    /// Index of the body in the step's query slice.
+    pub body: usize,
+    /// Node index (`iy·nx + ix`).
+    pub node: usize,
+    /// Point of application: the body's lowest point above the node, world frame, m.
+    pub point: Point3<f64>,
+    /// Force on the body, world frame, N.
+    pub force: Vector3<f64>,
+    /// Sinkage, m.
+    pub sinkage_m: f64,
+    /// Normal pressure, Pa.
+    pub pressure_pa: f64,
+    /// Shear stress, Pa.
+    pub shear_stress_pa: f64,
+}
+
+/// A contiguous loaded region found in a step (4-connected nodes, over all bodies).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ContactPatch {
+    /// Nodes.
+    pub node_count: usize,
+    /// m².
+    pub area_m2: f64,
+    /// Bekker width used for the patch, m.
+    pub bekker_width_m: f64,
+}
+
+const NONE: u32 = u32::MAX;
+
+/// A Bekker soil patch discretised as a grid of nodes at cell centres.
+///
+/// Node `(ix, iy)` sits at `(x_min + (ix + ½)·dx, y_min + (iy + ½)·dy)` and stands for a cell of area
+/// `dx·dy`; node index `iy·nx + ix` (x fastest), the layout of a `foxglove.Grid` with the origin at
+/// the patch's minimum corner.
+#[derive(Clone, Debug)]
+pub struct SoilGrid {
+    soil: Soil,
+    options: SoilGridOptions,
+    tan_phi: f64,
+    x_min: f64,
+    y_min: f64,
+    nx: usize,
+    ny: usize,
+    dx: f64,
+    dy: f64,
+    nodes: Vec<NodeState>,
+    // Step scratch, sized to the grid and reset only where touched.
+    hit_body: Vec<u32>,
+    hit_pen: Vec<f64>,
+    label: Vec<u32>,
+    hits: Vec<u32>,
+    prev_hits: Vec<u32>,
+    queue: Vec<u32>,
+    hull: Vec<(f64, f64)>,
+    patches: Vec<ContactPatch>,
+    contacts: Vec<NodeContact>,
+    contacts_sorted: Vec<NodeContact>,
+    bodies: Vec<BodyForce>,
+    steps: u64,
+}
+
+impl SoilGrid {
+    /// A grid over `patch`, default options. The spacing is adjusted so that a whole number of cells
+    /// (at least one) spans each side: `nx = round((x_max − x_min)/spacing)`.
+    pub fn new(patch: &SoilPatch) -> Result<SoilGrid, SoilError> {
+        Self::with_options(patch, SoilGridOptions::default())
+    }
+
+    /// A grid over `patch` with `options`.
+    pub fn with_options(
+        patch: &SoilPatch,
+        options: SoilGridOptions,
+    ) -> Result<SoilGrid, SoilError> {
+        let h = patch.node_spacing_m;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(SoilError::BadSpacing(h));
+        }
+        let (lx, ly) = (patch.x_max_m - patch.x_min_m, patch.y_max_m - patch.y_min_m);
+        if !(lx.is_finite() && ly.is_finite() && lx > 0.0 && ly > 0.0) {
+            return Err(SoilError::EmptyPatch {
+                x_min: patch.x_min_m,
+                x_max: patch.x_max_m,
+                y_min: patch.y_min_m,
+                y_max: patch.y_max_m,
+            });
+        }
+        let nx = ((lx / h).round() as usize).max(1);
+        let ny = ((ly / h).round() as usize).max(1);
+        Self::with_cells(patch, nx, ny, options)
+    }
+
+    /// A grid over `patch` with exactly `nx × ny` cells (the patch's spacing is ignored).
+    pub fn with_cells(
+        patch: &SoilPatch,
+        nx: usize,
+        ny: usize,
+        options: SoilGridOptions,
+    ) -> Result<SoilGrid, SoilError> {
+        let (lx, ly) = (patch.x_max_m - patch.x_min_m, patch.y_max_m - patch.y_min_m);
+        if !(lx.is_finite() && ly.is_finite() && lx > 0.0 && ly > 0.0) || nx == 0 || ny == 0 {
+            return Err(SoilError::EmptyPatch {
+                x_min: patch.x_min_m,
+                x_max: patch.x_max_m,
+                y_min: patch.y_min_m,
+                y_max: patch.y_max_m,
+            });
+        }
+        let s = &patch.soil;
+        let checks = [
+            ("n", s.n, s.n > 0.0),
+            ("k_c", s.k_c, s.k_c >= 0.0),
+            ("k_phi", s.k_phi, s.k_phi >= 0.0),
+            ("cohesion_pa", s.cohesion_pa, s.cohesion_pa >= 0.0),
+            ("janosi_k_m", s.janosi_k_m, s.janosi_k_m >= 0.0),
+            (
+                "unloading_stiffness_pa_per_m",
+                s.unloading_stiffness_pa_per_m,
+                s.unloading_stiffness_pa_per_m > 0.0,
+            ),
+            (
+                "damping_pa_s_per_m",
+                s.damping_pa_s_per_m,
+                s.damping_pa_s_per_m >= 0.0,
+            ),
+        ];
+        for (name, value, ok) in checks {
+            if !(ok && value.is_finite()) {
+                return Err(SoilError::BadSoil { name, value });
+            }
+        }
+        let n = nx * ny;
+        Ok(SoilGrid {
+            soil: patch.soil.clone(),
+            options,
+            tan_phi: patch.soil.friction_angle_rad.tan(),
+            x_min: patch.x_min_m,
+            y_min: patch.y_min_m,
+            nx,
+            ny,
+            dx: lx / nx as f64,
+            dy: ly / ny as f64,
+            nodes: vec![NodeState::default(); n],
+            hit_body: vec![NONE; n],
+            hit_pen: vec![0.0; n],
+            label: vec![NONE; n],
+            hits: Vec::new(),
+            prev_hits: Vec::new(),
+            queue: Vec::new(),
+            hull: Vec::new(),
+            patches: Vec::new(),
+            contacts: Vec::new(),
+            contacts_sorted: Vec::new(),
+            bodies: Vec::new(),
+            steps: 0,
+        })
+    }
+
+    /// The soil.
+    pub fn soil(&self) -> &Soil {
+        &self.soil
+    }
+    /// The options.
+    pub fn options(&self) -> &SoilGridOptions {
+        &self.options
+    }
+    /// Cells along x.
+    pub fn nx(&self) -> usize {
+        self.nx
+    }
+    /// Cells along y.
+    pub fn ny(&self) -> usize {
+        self.ny
+    }
+    /// Cell size along x, m.
+    pub fn dx(&self) -> f64 {
+        self.dx
+    }
+    /// Cell size along y, m.
+    pub fn dy(&self) -> f64 {
+        self.dy
+    }
+    /// Area one node stands for, m².
+    pub fn cell_area_m2(&self) -> f64 {
+        self.dx * self.dy
+    }
+    /// The patch rectangle.
+    pub fn bounds(&self) -> XyBounds {
+        XyBounds {
+            x_min: self.x_min,
+            x_max: self.x_min + self.nx as f64 * self.dx,
+            y_min: self.y_min,
+            y_max: self.y_min + self.ny as f64 * self.dy,
+        }
+    }
+    /// Whether `(x, y)` lies over the patch (a coupling gives rigid contact elsewhere).
+    pub fn covers(&self, x: f64, y: f64) -> bool {
+        let b = self.bounds();
+        x >= b.x_min && x < b.x_max && y >= b.y_min && y < b.y_max
+    }
+    /// World x–y of node `i`.
+    pub fn node_xy(&self, i: usize) -> (f64, f64) {
+        let (ix, iy) = (i % self.nx, i / self.nx);
+        (
+            self.x_min + (ix as f64 + 0.5) * self.dx,
+            self.y_min + (iy as f64 + 0.5) * self.dy,
+        )
+    }
+    /// Index of the node whose cell contains `(x, y)`, if over the patch.
+    pub fn node_at(&self, x: f64, y: f64) -> Option<usize> {
+        if !self.covers(x, y) {
+            return None;
+        }
+        let ix = (((x - self.x_min) / self.dx) as usize).min(self.nx - 1);
+        let iy = (((y - self.y_min) / self.dy) as usize).min(self.ny - 1);
+        Some(iy * self.nx + ix)
+    }
+    /// Every node's state, index `iy·nx + ix`.
+    pub fn nodes(&self) -> &[NodeState] {
+        &self.nodes
+    }
+    /// The per-node contributions of the last step, grouped by body (see [`BodyForce::contacts`]).
+    pub fn node_contacts(&self) -> &[NodeContact] {
+        &self.contacts
+    }
+    /// The contact patches of the last step.
+    pub fn patches(&self) -> &[ContactPatch] {
+        &self.patches
+    }
+    /// The per-body results of the last step, in query order.
+    pub fn body_forces(&self) -> &[BodyForce] {
+        &self.bodies
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Current sinkage of every node (the depth of the soil surface below the undisturbed level),
+    /// row-major, x fastest, m. For a `foxglove.Grid` cell field.
+    pub fn sinkage_map(&self) -> Vec<f64> {
+        self.nodes.iter().map(|n| n.sinkage_m).collect()
+    }
+    /// Plastic sinkage (the rut) of every node, same layout, m.
+    pub fn rut_map(&self) -> Vec<f64> {
+        self.nodes.iter().map(|n| n.plastic_sinkage_m).collect()
+    }
+    /// Normal pressure of every node in the last step, same layout, Pa.
+    pub fn pressure_map(&self) -> Vec<f64> {
+        self.nodes.iter().map(|n| n.pressure_pa).collect()
+    }
+    /// Largest current sinkage over the patch, m.
+    pub fn max_sinkage_m(&self) -> f64 {
+        self.nodes.iter().map(|n| n.sinkage_m).fold(0.0, f64::max)
+    }
+    /// Largest rut depth (plastic sinkage) over the patch, m.
+    pub fn max_rut_depth_m(&self) -> f64 {
+        self.nodes
+            .iter()
+            .map(|n| n.plastic_sinkage_m)
+            .fold(0.0, f64::max)
+    }
+    /// Mean sinkage of the nodes loaded in the last step, m (0 if none).
+    pub fn mean_loaded_sinkage_m(&self) -> f64 {
+        let (s, c) = self
+            .nodes
+            .iter()
+            .filter(|n| n.in_contact)
+            .fold((0.0, 0usize), |(s, c), n| (s + n.sinkage_m, c + 1));
+        if c == 0 { 0.0 } else { s / c as f64 }
+    }
+    /// Total vertical force the soil carried in the last step, N.
+    pub fn total_normal_force_n(&self) -> f64 {
+        self.nodes.iter().map(|n| n.pressure_pa).sum::<f64>() * self.cell_area_m2()
+    }
+    /// Indices of the nodes whose centres lie in `region`.
+    pub fn nodes_in(&self, region: &XyBounds) -> Vec<usize> {
+        match self.index_range(region) {
+            None => Vec::new(),
+            Some((ix0, ix1, iy0, iy1)) => (iy0..=iy1)
+                .flat_map(|iy| (ix0..=ix1).map(move |ix| (ix, iy)))
+                .map(|(ix, iy)| iy * self.nx + ix)
+                .collect(),
+        }
+    }
+    /// Normal pressures of the nodes whose centres lie in `region`, Pa.
+    pub fn pressures_in(&self, region: &XyBounds) -> Vec<f64> {
+        self.nodes_in(region)
+            .into_iter()
+            .map(|i| self.nodes[i].pressure_pa)
+            .collect()
+    }
+
+    /// Forget all deformation: pristine soil.
+    pub fn reset(&mut self) {
+        self.nodes
+            .iter_mut()
+            .for_each(|n| *n = NodeState::default());
+        self.hits.clear();
+        self.prev_hits.clear();
+        self.patches.clear();
+        self.contacts.clear();
+        self.bodies.clear();
+    }
+
+    /// Inclusive index ranges of the nodes whose centres lie in `b`, or `None` if none do.
+    fn index_range(&self, b: &XyBounds) -> Option<(usize, usize, usize, usize)> {
+        let lo = |v: f64, o: f64, d: f64| ((v - o) / d - 0.5).ceil();
+        let hi = |v: f64, o: f64, d: f64| ((v - o) / d - 0.5).floor();
+        let ix0 = lo(b.x_min, self.x_min, self.dx).max(0.0);
+        let ix1 = hi(b.x_max, self.x_min, self.dx).min(self.nx as f64 - 1.0);
+        let iy0 = lo(b.y_min, self.y_min, self.dy).max(0.0);
+        let iy1 = hi(b.y_max, self.y_min, self.dy).min(self.ny as f64 - 1.0);
+        if !(ix0 <= ix1 && iy0 <= iy1) {
+            return None;
+        }
+        Some((ix0 as usize, ix1 as usize, iy0 as usize, iy1 as usize))
+    }
+
+    /// Advance the soil by one step of `dt` seconds under `bodies` (every body over this patch, at
+    /// its pose at the start of the step) and return the soil's action on each, in query order.
+    ///
+    /// A node is loaded by the body whose underside reaches deepest above it, if that is below the
+    /// node's rut (plastic sinkage). Loaded nodes are grouped into 4-connected patches across all
+    /// bodies; each patch gets one Bekker width `b`. Per loaded node at penetration `z`:
+    ///
+    /// - beyond the memory (`z > z_m`): plastic, `p = (k_c/b + k_φ)·zⁿ`; then `z_m = z`, `p_m = p`,
+    ///   `z_p = max(0, z − p/K_e)`;
+    /// - otherwise elastic on the line through `(z_p, 0)` and `(z_m, p_m)`:
+    ///   `p = p_m − K_e·(z_m − z)` (the line's slope is `K_e` unless `z_p` was clamped at 0);
+    /// - damping `p ← max(0, p − R·v_z)`, `v_z` the body's vertical velocity at the node;
+    /// - shear: `j` from the slip velocity (see [`ShearRule`]), `τ = (c + p·tan φ)(1 − e^(−|j|/K))`
+    ///   opposing the slip.
+    ///
+    /// Nodes no longer loaded spring back to their rut and start their next contact with `j = 0`.
+    pub fn step(&mut self, dt: f64, bodies: &[BodyQuery<'_>]) -> &[BodyForce] {
+        self.steps += 1;
+        // Previous step's loads are gone.
+        for &i in &self.prev_hits {
+            let n = &mut self.nodes[i as usize];
+            n.pressure_pa = 0.0;
+            n.shear_stress_pa = 0.0;
+            n.in_contact = false;
+        }
+
+        // 1. Which body loads which node.
+        self.hits.clear();
+        let surface = self.options.surface_z_m;
+        for (bi, q) in bodies.iter().enumerate() {
+            let Some((ix0, ix1, iy0, iy1)) = self.index_range(&q.shape.xy_bounds()) else {
+                continue;
+            };
+            for iy in iy0..=iy1 {
+                let y = self.y_min + (iy as f64 + 0.5) * self.dy;
+                for ix in ix0..=ix1 {
+                    let x = self.x_min + (ix as f64 + 0.5) * self.dx;
+                    let Some(zb) = q.shape.bottom_z(x, y) else {
+                        continue;
+                    };
+                    let pen = surface - zb;
+                    let i = iy * self.nx + ix;
+                    if pen <= self.nodes[i].plastic_sinkage_m {
+                        continue;
+                    }
+                    if self.hit_body[i] == NONE {
+                        self.hits.push(i as u32);
+                        self.hit_body[i] = bi as u32;
+                        self.hit_pen[i] = pen;
+                    } else if pen > self.hit_pen[i] {
+                        self.hit_body[i] = bi as u32;
+                        self.hit_pen[i] = pen;
+                    }
+                }
+            }
+        }
+
+        // 2. Contact patches and their Bekker widths.
+        self.find_patches();
+
+        // 3. Pressures, shear, forces.
+        self.bodies.clear();
+        self.bodies.resize(bodies.len(), BodyForce::default());
+        self.contacts.clear();
+        let s = &self.soil;
+        let ke = s.unloading_stiffness_pa_per_m;
+        let cell = self.dx * self.dy;
+        for &hi in &self.hits {
+            let i = hi as usize;
+            let bi = self.hit_body[i] as usize;
+            let z = self.hit_pen[i];
+            let b = self.patches[self.label[i] as usize].bekker_width_m;
+            let n = &mut self.nodes[i];
+            let mut p = if z > n.memory_sinkage_m {
+                let p = (s.k_c / b + s.k_phi) * z.powf(s.n);
+                n.memory_sinkage_m = z;
+                n.yield_pressure_pa = p;
+                n.plastic_sinkage_m = (z - p / ke).max(0.0);
+                p
+            } else {
+                let span = n.memory_sinkage_m - n.plastic_sinkage_m;
+                if span > 0.0 {
+                    n.yield_pressure_pa * (z - n.plastic_sinkage_m) / span
+                } else {
+                    ke * (z - n.plastic_sinkage_m)
+                }
+            };
+            let x = self.x_min + ((i % self.nx) as f64 + 0.5) * self.dx;
+            let y = self.y_min + ((i / self.nx) as f64 + 0.5) * self.dy;
+            let point = Point3::new(x, y, surface - z);
+            let q = &bodies[bi];
+            let v = q.motion.velocity_at(&point);
+            p = (p - s.damping_pa_s_per_m * v.z).max(0.0);
+
+            // Shear.
+            let vt = Vector2::new(v.x, v.y);
+            let tau_max = s.cohesion_pa + p * self.tan_phi;
+            let (jm, dir) = match self.options.shear {
+                ShearRule::Scm => {
+                    let speed = vt.norm();
+                    n.shear_displacement_m[0] += speed * dt;
+                    let dir = if speed > 0.0 {
+                        -vt / speed
+                    } else {
+                        Vector2::zeros()
+                    };
+                    (n.shear_displacement_m[0], dir)
+                }
+                ShearRule::Vector { cap_over_k } => {
+                    let mut j = Vector2::from(n.shear_displacement_m) + vt * dt;
+                    let cap = cap_over_k * s.janosi_k_m;
+                    let len = j.norm();
+                    if len > cap && cap > 0.0 {
+                        j *= cap / len;
+                    }
+                    n.shear_displacement_m = [j.x, j.y];
+                    let len = j.norm();
+                    let dir = if len > 0.0 {
+                        -j / len
+                    } else {
+                        Vector2::zeros()
+                    };
+                    (len, dir)
+                }
+            };
+            let tau = if s.janosi_k_m > 0.0 {
+                -tau_max * (-jm / s.janosi_k_m).exp_m1()
+            } else if jm > 0.0 {
+                tau_max
+            } else {
+                0.0
+            };
+            n.sinkage_m = z;
+            n.pressure_pa = p;
+            n.shear_stress_pa = tau;
+            n.in_contact = true;
+
+            let force = Vector3::new(tau * dir.x, tau * dir.y, p) * cell;
+            let bf = &mut self.bodies[bi];
+            bf.force += force;
+            bf.moment += (point - q.motion.point).cross(&force);
+            bf.node_count += 1;
+            bf.max_sinkage_m = bf.max_sinkage_m.max(z);
+            bf.mean_sinkage_m += z;
+            bf.peak_pressure_pa = bf.peak_pressure_pa.max(p);
+            self.contacts.push(NodeContact {
+                body: bi,
+                node: i,
+                point,
+                force,
+                sinkage_m: z,
+                pressure_pa: p,
+                shear_stress_pa: tau,
+            });
+        }
+
+        // Group the node contributions by body (counting sort, stable).
+        let mut start = 0;
+        for bf in &mut self.bodies {
+            bf.contact_area_m2 = bf.node_count as f64 * cell;
+            if bf.node_count > 0 {
+                bf.mean_sinkage_m /= bf.node_count as f64;
+            }
+            bf.contacts = start..start + bf.node_count;
+            start += bf.node_count;
+        }
+        let mut next: Vec<usize> = self.bodies.iter().map(|b| b.contacts.start).collect();
+        self.contacts_sorted.clear();
+        self.contacts_sorted.resize(
+            self.contacts.len(),
+            NodeContact {
+                body: 0,
+                node: 0,
+                point: Point3::origin(),
+                force: Vector3::zeros(),
+                sinkage_m: 0.0,
+                pressure_pa: 0.0,
+                shear_stress_pa: 0.0,
+            },
+        );
+        for c in &self.contacts {
+            self.contacts_sorted[next[c.body]] = *c;
+            next[c.body] += 1;
+        }
+        std::mem::swap(&mut self.contacts, &mut self.contacts_sorted);
+
+        // 4. Nodes released this step spring back to their rut and forget their shear.
+        for &i in &self.prev_hits {
+            let i = i as usize;
+            if self.hit_body[i] == NONE {
+                let n = &mut self.nodes[i];
+                n.sinkage_m = n.plastic_sinkage_m;
+                n.shear_displacement_m = [0.0, 0.0];
+            }
+        }
+        for &i in &self.hits {
+            self.hit_body[i as usize] = NONE;
+            self.label[i as usize] = NONE;
+        }
+        std::mem::swap(&mut self.hits, &mut self.prev_hits);
+        &self.bodies
+    }
+
+    /// Label the hit nodes into 4-connected patches and compute each patch's Bekker width.
+    fn find_patches(&mut self) {
+        self.patches.clear();
+        let (nx, ny) = (self.nx, self.ny);
+        for k in 0..self.hits.len() {
+            let seed = self.hits[k] as usize;
+            if self.label[seed] != NONE {
+                continue;
+            }
+            let id = self.patches.len() as u32;
+            self.label[seed] = id;
+            self.queue.clear();
+            self.queue.push(seed as u32);
+            self.hull.clear();
+            // Moments in cell units about the seed (integer offsets: no cancellation).
+            let (sx0, sy0) = ((seed % nx) as f64, (seed / nx) as f64);
+            let (mut c, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+            let mut head = 0;
+            while head < self.queue.len() {
+                let i = self.queue[head] as usize;
+                head += 1;
+                let (ix, iy) = (i % nx, i / nx);
+                let (u, w) = ((ix as f64 - sx0) * self.dx, (iy as f64 - sy0) * self.dy);
+                c += 1.0;
+                sx += u;
+                sy += w;
+                sxx += u * u;
+                syy += w * w;
+                sxy += u * w;
+                if matches!(self.options.bekker_width, BekkerWidth::ScmHull) {
+                    self.hull.push((u, w));
+                }
+                let mut visit = |j: usize| {
+                    if self.hit_body[j] != NONE && self.label[j] == NONE {
+                        self.label[j] = id;
+                        self.queue.push(j as u32);
+                    }
+                };
+                if ix > 0 {
+                    visit(i - 1);
+                }
+                if ix + 1 < nx {
+                    visit(i + 1);
+                }
+                if iy > 0 {
+                    visit(i - nx);
+                }
+                if iy + 1 < ny {
+                    visit(i + nx);
+                }
+            }
+            let area = c * self.dx * self.dy;
+            let smaller_side = || {
+                let (mx, my) = (sx / c, sy / c);
+                let a = sxx / c - mx * mx + self.dx * self.dx / 12.0;
+                let d = syy / c - my * my + self.dy * self.dy / 12.0;
+                let b = sxy / c - mx * my;
+                let lmin = 0.5 * (a + d) - (0.25 * (a - d) * (a - d) + b * b).sqrt();
+                (12.0 * lmin.max(0.0)).sqrt().max(self.dx.min(self.dy))
+            };
+            let width = match self.options.bekker_width {
+                BekkerWidth::SmallerSide => smaller_side(),
+                BekkerWidth::Fixed(b) => b,
+                BekkerWidth::ScmHull => {
+                    let (ha, hp) = convex_hull_area_perimeter(&mut self.hull);
+                    if ha > 1e-12 {
+                        2.0 * ha / hp
+                    } else {
+                        smaller_side()
+                    }
+                }
+            };
+            self.patches.push(ContactPatch {
+                node_count: c as usize,
+                area_m2: area,
+                bekker_width_m: width,
+            });
+        }
+    }
+}
+
+/// Area and perimeter of the convex hull of `pts` (Andrew's monotone chain). Sorts `pts`.
+fn convex_hull_area_perimeter(pts: &mut [(f64, f64)]) -> (f64, f64) {
+    if pts.len() < 3 {
+        return (0.0, 0.0);
+    }
+    pts.sort_by(|a, b| a.partial_cmp(b).expect("finite node coordinates"));
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let mut hull: Vec<(f64, f64)> = Vec::with_capacity(2 * pts.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &p in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    let (mut area, mut perim) = (0.0, 0.0);
+    for k in 0..hull.len() {
+        let (a, b) = (hull[k], hull[(k + 1) % hull.len()]);
+        area += a.0 * b.1 - b.0 * a.1;
+        perim += ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
+    }
+    (0.5 * area.abs(), perim)
+}

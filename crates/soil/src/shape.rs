@@ -1,0 +1,225 @@
+//! What a body looks like from below, and how its material moves.
+//!
+//! The grid asks one question of a body: *on the vertical through this node, where is the body's
+//! lowest point?* ([`ContactShape::bottom_z`]). Any shape that can answer it can load the soil; the
+//! common ones of a tracked vehicle are provided: a track shoe's [`OrientedBox`], a bare road wheel's
+//! [`Cylinder`], an axis-aligned [`FlatPlate`] for the experiments, and [`HeightField`] for anything
+//! else (for example a parry shape answered by an upward ray cast).
+
+use nalgebra::{Point3, UnitQuaternion, Vector3};
+
+/// A rectangle in world x–y, m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct XyBounds {
+    /// m.
+    pub x_min: f64,
+    /// m.
+    pub x_max: f64,
+    /// m.
+    pub y_min: f64,
+    /// m.
+    pub y_max: f64,
+}
+
+impl XyBounds {
+    /// Whether two rectangles overlap (touching counts).
+    pub fn overlaps(&self, other: &XyBounds) -> bool {
+        self.x_min <= other.x_max
+            && other.x_min <= self.x_max
+            && self.y_min <= other.y_max
+            && other.y_min <= self.y_max
+    }
+}
+
+/// The underside of a body, as the grid sees it.
+pub trait ContactShape {
+    /// World x–y rectangle that contains every point of the shape that can touch the soil.
+    fn xy_bounds(&self) -> XyBounds;
+    /// World z of the shape's lowest point on the vertical line through `(x, y)`, or `None` when the
+    /// line misses the shape.
+    fn bottom_z(&self, x: f64, y: f64) -> Option<f64>;
+}
+
+/// A horizontal, axis-aligned rectangular plate whose bottom face is at world height `z_m`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlatPlate {
+    /// Footprint.
+    pub bounds: XyBounds,
+    /// World z of the bottom face, m.
+    pub z_m: f64,
+}
+
+impl ContactShape for FlatPlate {
+    fn xy_bounds(&self) -> XyBounds {
+        self.bounds
+    }
+    fn bottom_z(&self, x: f64, y: f64) -> Option<f64> {
+        let b = &self.bounds;
+        (x >= b.x_min && x <= b.x_max && y >= b.y_min && y <= b.y_max).then_some(self.z_m)
+    }
+}
+
+/// A box in any orientation (a track shoe, a hull belly).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrientedBox {
+    /// Centre, world frame, m.
+    pub center: Point3<f64>,
+    /// Orientation of the box's axes in the world frame.
+    pub rotation: UnitQuaternion<f64>,
+    /// Half extents along the box's own x, y, z axes, m.
+    pub half_extents: Vector3<f64>,
+}
+
+impl ContactShape for OrientedBox {
+    fn xy_bounds(&self) -> XyBounds {
+        let r = self.rotation.to_rotation_matrix();
+        let m = r.matrix().abs();
+        let e = m * self.half_extents;
+        XyBounds {
+            x_min: self.center.x - e.x,
+            x_max: self.center.x + e.x,
+            y_min: self.center.y - e.y,
+            y_max: self.center.y + e.y,
+        }
+    }
+
+    fn bottom_z(&self, x: f64, y: f64) -> Option<f64> {
+        // Vertical line p(t) = (x, y, t); in box coordinates o + t·d.
+        let inv = self.rotation.inverse();
+        let o = inv * (Point3::new(x, y, 0.0) - self.center);
+        let d = inv * Vector3::z();
+        let mut t_lo = f64::NEG_INFINITY;
+        let mut t_hi = f64::INFINITY;
+        for k in 0..3 {
+            let h = self.half_extents[k];
+            if d[k].abs() < 1e-12 {
+                if o[k].abs() > h {
+                    return None;
+                }
+            } else {
+                let t1 = (-h - o[k]) / d[k];
+                let t2 = (h - o[k]) / d[k];
+                t_lo = t_lo.max(t1.min(t2));
+                t_hi = t_hi.min(t1.max(t2));
+            }
+        }
+        (t_lo <= t_hi).then_some(t_lo)
+    }
+}
+
+/// A finite solid cylinder in any orientation (a road wheel without track).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cylinder {
+    /// Centre, world frame, m.
+    pub center: Point3<f64>,
+    /// Unit axis, world frame (a wheel's axle direction).
+    pub axis: Vector3<f64>,
+    /// m.
+    pub radius_m: f64,
+    /// Half the width along the axis, m.
+    pub half_width_m: f64,
+}
+
+impl ContactShape for Cylinder {
+    fn xy_bounds(&self) -> XyBounds {
+        let a = self.axis.normalize();
+        let ext = |ak: f64| {
+            self.half_width_m * ak.abs() + self.radius_m * (1.0 - ak * ak).max(0.0).sqrt()
+        };
+        let (ex, ey) = (ext(a.x), ext(a.y));
+        XyBounds {
+            x_min: self.center.x - ex,
+            x_max: self.center.x + ex,
+            y_min: self.center.y - ey,
+            y_max: self.center.y + ey,
+        }
+    }
+
+    fn bottom_z(&self, x: f64, y: f64) -> Option<f64> {
+        let a = self.axis.normalize();
+        // w(t) = w0 + t·ez, s(t) = w·a, radial² = |w|² − s².
+        let w0 = Vector3::new(x - self.center.x, y - self.center.y, -self.center.z);
+        let s0 = w0.dot(&a);
+        let az = a.z;
+        let mut t_lo = f64::NEG_INFINITY;
+        let mut t_hi = f64::INFINITY;
+        // Caps: |s0 + t·az| ≤ half width.
+        if az.abs() < 1e-12 {
+            if s0.abs() > self.half_width_m {
+                return None;
+            }
+        } else {
+            let t1 = (-self.half_width_m - s0) / az;
+            let t2 = (self.half_width_m - s0) / az;
+            t_lo = t1.min(t2);
+            t_hi = t1.max(t2);
+        }
+        // Mantle: qa·t² + 2·qb·t + qc ≤ 0.
+        let qa = 1.0 - az * az;
+        let qb = w0.z - s0 * az;
+        let qc = w0.norm_squared() - s0 * s0 - self.radius_m * self.radius_m;
+        if qa < 1e-12 {
+            // Vertical axis: the radial distance does not depend on t.
+            if qc > 0.0 {
+                return None;
+            }
+        } else {
+            let disc = qb * qb - qa * qc;
+            if disc < 0.0 {
+                return None;
+            }
+            let r = disc.sqrt();
+            t_lo = t_lo.max((-qb - r) / qa);
+            t_hi = t_hi.min((-qb + r) / qa);
+        }
+        (t_lo <= t_hi && t_lo.is_finite()).then_some(t_lo)
+    }
+}
+
+/// Any underside given as a function: `bottom(x, y)` is the world z of the lowest point on the
+/// vertical through `(x, y)`, or `None` outside the shape.
+pub struct HeightField<F: Fn(f64, f64) -> Option<f64>> {
+    /// World x–y rectangle that contains the footprint.
+    pub bounds: XyBounds,
+    /// The underside.
+    pub bottom: F,
+}
+
+impl<F: Fn(f64, f64) -> Option<f64>> ContactShape for HeightField<F> {
+    fn xy_bounds(&self) -> XyBounds {
+        self.bounds
+    }
+    fn bottom_z(&self, x: f64, y: f64) -> Option<f64> {
+        (self.bottom)(x, y)
+    }
+}
+
+/// The velocity field of the body's material: `v(p) = linvel + angvel × (p − point)`.
+///
+/// `point` is also the point about which the grid reports the moment on the body (use the centre of
+/// mass to feed a rigid-body integrator directly).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidMotion {
+    /// Reference point, world frame, m.
+    pub point: Point3<f64>,
+    /// Velocity of the reference point, world frame, m/s.
+    pub linvel: Vector3<f64>,
+    /// Angular velocity, world frame, rad/s.
+    pub angvel: Vector3<f64>,
+}
+
+impl RigidMotion {
+    /// A body at rest with reference point `point`.
+    pub fn at_rest(point: Point3<f64>) -> RigidMotion {
+        RigidMotion {
+            point,
+            linvel: Vector3::zeros(),
+            angvel: Vector3::zeros(),
+        }
+    }
+
+    /// Velocity of the material point at `p`, m/s.
+    pub fn velocity_at(&self, p: &Point3<f64>) -> Vector3<f64> {
+        self.linvel + self.angvel.cross(&(p - self.point))
+    }
+}

@@ -1,0 +1,313 @@
+//! The grid's contact query: geometry of the shapes, bookkeeping of forces and moments, the Bekker
+//! width of a patch, shear bookkeeping, and the cost of a vehicle-sized step.
+
+use std::time::Instant;
+
+use nalgebra::{Point3, UnitQuaternion, Vector3};
+use tracksim_scene::soil::named_soil;
+use tracksim_soil::{
+    BekkerWidth, BodyQuery, ContactShape, Cylinder, FlatPlate, OrientedBox, RigidMotion, ShearRule,
+    SoilGrid, SoilGridOptions, SoilPatch, XyBounds, closed_form,
+};
+
+fn patch(name: &str, half_x: f64, half_y: f64, spacing: f64) -> SoilPatch {
+    SoilPatch {
+        soil: named_soil(name).unwrap(),
+        x_min_m: -half_x,
+        x_max_m: half_x,
+        y_min_m: -half_y,
+        y_max_m: half_y,
+        node_spacing_m: spacing,
+    }
+}
+
+#[test]
+fn shapes_report_their_lowest_point() {
+    // A box rotated 90° about x: its local y becomes world z.
+    let b = OrientedBox {
+        center: Point3::new(1.0, 2.0, 0.5),
+        rotation: UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+        half_extents: Vector3::new(0.3, 0.2, 0.1),
+    };
+    assert!((b.bottom_z(1.0, 2.0).unwrap() - 0.3).abs() < 1e-12);
+    assert!(b.bottom_z(1.0, 2.15).is_none()); // local z half extent 0.1 now spans world y
+    let bb = b.xy_bounds();
+    assert!((bb.y_max - 2.1).abs() < 1e-12 && (bb.x_max - 1.3).abs() < 1e-12);
+    // A box pitched by 10°: the lowest point over its centre is on the tilted bottom face.
+    let pitch = 10f64.to_radians();
+    let t = OrientedBox {
+        center: Point3::origin(),
+        rotation: UnitQuaternion::from_axis_angle(&Vector3::y_axis(), pitch),
+        half_extents: Vector3::new(0.5, 0.5, 0.05),
+    };
+    assert!((t.bottom_z(0.0, 0.0).unwrap() + 0.05 / pitch.cos()).abs() < 1e-12);
+    // A wheel: axle along y, radius 0.3, centre 0.25 m up: 5 cm into the ground at the bottom.
+    let w = Cylinder {
+        center: Point3::new(0.0, 0.0, 0.25),
+        axis: Vector3::y(),
+        radius_m: 0.3,
+        half_width_m: 0.1,
+    };
+    assert!((w.bottom_z(0.0, 0.05).unwrap() + 0.05).abs() < 1e-12);
+    let x = 0.1;
+    assert!((w.bottom_z(x, 0.0).unwrap() - (0.25 - (0.09f64 - x * x).sqrt())).abs() < 1e-12);
+    assert!(w.bottom_z(0.0, 0.11).is_none() && w.bottom_z(0.31, 0.0).is_none());
+    let wb = w.xy_bounds();
+    assert!((wb.x_max - 0.3).abs() < 1e-12 && (wb.y_max - 0.1).abs() < 1e-12);
+}
+
+#[test]
+fn node_contributions_add_up_to_the_body_force_and_moment() {
+    let mut grid = SoilGrid::new(&patch("sandy_loam_lll_15", 1.0, 1.0, 0.02)).unwrap();
+    let wheel = Cylinder {
+        center: Point3::new(0.1, 0.05, 0.27),
+        axis: Vector3::y(),
+        radius_m: 0.3,
+        half_width_m: 0.15,
+    };
+    let motion = RigidMotion {
+        point: wheel.center,
+        linvel: Vector3::new(0.5, 0.0, -0.01),
+        angvel: Vector3::new(0.0, 1.0, 0.0),
+    };
+    let f = grid.step(
+        1e-3,
+        &[BodyQuery {
+            shape: &wheel,
+            motion,
+        }],
+    )[0]
+    .clone();
+    assert!(f.node_count > 0 && f.force.z > 0.0);
+    let (mut sf, mut sm) = (Vector3::zeros(), Vector3::zeros());
+    for c in &grid.node_contacts()[f.contacts.clone()] {
+        sf += c.force;
+        sm += (c.point - motion.point).cross(&c.force);
+        assert_eq!(c.body, 0);
+    }
+    assert!((sf - f.force).norm() < 1e-9 * f.force.norm());
+    assert!((sm - f.moment).norm() < 1e-9 * f.moment.norm().max(1.0));
+    // The vertical soil force on a wheel passes (nearly) through its axle: small pitch moment from
+    // pressure, the rest from shear at the rim.
+    assert!((grid.total_normal_force_n() - f.force.z).abs() < 1e-9 * f.force.z);
+    // Wheel slip velocity at the bottom: v + ω×r = 0.5 + 1·(−0.3)… forward: the shear pushes back.
+    assert!(f.force.x < 0.0);
+}
+
+#[test]
+fn bekker_width_is_the_smaller_side_in_any_orientation() {
+    let soil_patch = patch("clayey_soil_thai_38", 1.5, 1.5, 0.01);
+    for deg in [0.0, 30.0, 45.0] {
+        let mut grid = SoilGrid::new(&soil_patch).unwrap();
+        let shoe = OrientedBox {
+            center: Point3::new(0.0, 0.0, 0.04),
+            rotation: UnitQuaternion::from_axis_angle(&Vector3::z_axis(), f64::to_radians(deg)),
+            half_extents: Vector3::new(1.0, 0.2, 0.05),
+        };
+        let motion = RigidMotion::at_rest(shoe.center);
+        grid.step(
+            1e-3,
+            &[BodyQuery {
+                shape: &shoe,
+                motion,
+            }],
+        );
+        assert_eq!(grid.patches().len(), 1);
+        let b = grid.patches()[0].bekker_width_m;
+        println!("box 2.0 × 0.4 m at {deg}°: b = {b:.4} m");
+        assert!((b - 0.4).abs() < 0.02, "{deg}: {b}");
+    }
+    // SCM's rule: 2·A/P of the hull of node centres, B·L/(B+L) for a rectangle.
+    let opts = SoilGridOptions {
+        bekker_width: BekkerWidth::ScmHull,
+        ..SoilGridOptions::default()
+    };
+    let mut grid = SoilGrid::with_options(&soil_patch, opts).unwrap();
+    let plate = FlatPlate {
+        bounds: XyBounds {
+            x_min: -1.0,
+            x_max: 1.0,
+            y_min: -0.2,
+            y_max: 0.2,
+        },
+        z_m: -0.01,
+    };
+    grid.step(
+        1e-3,
+        &[BodyQuery {
+            shape: &plate,
+            motion: RigidMotion::at_rest(Point3::origin()),
+        }],
+    );
+    let b = grid.patches()[0].bekker_width_m;
+    println!(
+        "SCM rule, 2.0 × 0.4 m: b = {b:.4} m (B·L/(B+L) = {:.4})",
+        0.8 / 2.4
+    );
+    assert!((b - 0.8 / 2.4).abs() < 0.01);
+}
+
+#[test]
+fn adjacent_shoes_form_one_patch_and_the_deepest_body_wins() {
+    let mut grid = SoilGrid::new(&patch("sandy_loam_lll_15", 1.0, 1.0, 0.02)).unwrap();
+    // Two shoes 0.64 × 0.2 m edge to edge: one patch 0.4 m long, b = 0.4 (not 0.2).
+    let shoe = |x: f64, z: f64| FlatPlate {
+        bounds: XyBounds {
+            x_min: x,
+            x_max: x + 0.2,
+            y_min: -0.32,
+            y_max: 0.32,
+        },
+        z_m: z,
+    };
+    let (a, b) = (shoe(-0.2, -0.01), shoe(0.0, -0.01));
+    let m = RigidMotion::at_rest(Point3::origin());
+    grid.step(
+        1e-3,
+        &[
+            BodyQuery {
+                shape: &a,
+                motion: m,
+            },
+            BodyQuery {
+                shape: &b,
+                motion: m,
+            },
+        ],
+    );
+    assert_eq!(grid.patches().len(), 1);
+    assert!((grid.patches()[0].bekker_width_m - 0.4).abs() < 1e-9);
+    // Overlapping bodies: the node goes to the deeper one.
+    let mut grid = SoilGrid::new(&patch("sandy_loam_lll_15", 1.0, 1.0, 0.02)).unwrap();
+    let (hi, lo) = (shoe(0.0, -0.01), shoe(0.0, -0.02));
+    let f = grid
+        .step(
+            1e-3,
+            &[
+                BodyQuery {
+                    shape: &hi,
+                    motion: m,
+                },
+                BodyQuery {
+                    shape: &lo,
+                    motion: m,
+                },
+            ],
+        )
+        .to_vec();
+    assert_eq!(f[0].node_count, 0);
+    assert_eq!(f[1].node_count, 10 * 32);
+    let p = closed_form::bekker_pressure_pa(grid.soil(), 0.2, 0.02);
+    assert!((f[1].force.z - p * 0.2 * 0.64).abs() < 1e-6 * f[1].force.z);
+}
+
+#[test]
+fn shear_displacement_is_kept_during_contact_and_forgotten_after() {
+    for rule in [ShearRule::Scm, ShearRule::Vector { cap_over_k: 7.0 }] {
+        let opts = SoilGridOptions {
+            shear: rule,
+            ..SoilGridOptions::default()
+        };
+        let mut grid =
+            SoilGrid::with_options(&patch("clayey_soil_thai_38", 0.5, 0.5, 0.05), opts).unwrap();
+        let soil = grid.soil().clone();
+        let plate = FlatPlate {
+            bounds: XyBounds {
+                x_min: -0.2,
+                x_max: 0.2,
+                y_min: -0.2,
+                y_max: 0.2,
+            },
+            z_m: -0.005,
+        };
+        let sliding = RigidMotion {
+            point: Point3::origin(),
+            linvel: Vector3::new(-0.01, 0.0, 0.0),
+            angvel: Vector3::zeros(),
+        };
+        let q = [BodyQuery {
+            shape: &plate,
+            motion: sliding,
+        }];
+        // 0.1 s of slip at 1 cm/s: j = 1 mm everywhere.
+        let mut f = Vector3::zeros();
+        for _ in 0..100 {
+            f = grid.step(1e-3, &q)[0].force;
+        }
+        let j = 1e-3;
+        let tau = (soil.cohesion_pa + f.z / 0.16 * soil.friction_angle_rad.tan())
+            * (1.0 - (-j / soil.janosi_k_m).exp());
+        assert!(
+            (f.x - tau * 0.16).abs() < 1e-6 * f.x,
+            "{rule:?}: {} vs {}",
+            f.x,
+            tau * 0.16
+        );
+        // Stopping: SCM loses the shear stress, the vector rule keeps it.
+        let at_rest = [BodyQuery {
+            shape: &plate,
+            motion: RigidMotion::at_rest(Point3::origin()),
+        }];
+        let f_rest = grid.step(1e-3, &at_rest)[0].force;
+        match rule {
+            ShearRule::Scm => assert_eq!(f_rest.x, 0.0),
+            ShearRule::Vector { .. } => assert!((f_rest.x - f.x).abs() < 1e-9 * f.x),
+        }
+        // Lifting off forgets j; the rut stays.
+        grid.step(1e-3, &[]);
+        assert!(
+            grid.nodes()
+                .iter()
+                .all(|n| n.shear_displacement_m == [0.0, 0.0] && !n.in_contact)
+        );
+        assert!(grid.max_rut_depth_m() > 0.0);
+        assert_eq!(grid.max_sinkage_m(), grid.max_rut_depth_m());
+    }
+}
+
+#[test]
+fn a_vehicle_sized_step_is_cheap() {
+    // Two tracks of 80 shoes (0.635 × 0.184 m, 40 on the ground each side) over 8 × 4 m at 5 cm.
+    let mut grid = SoilGrid::new(&patch("sandy_loam_lll_15", 4.0, 2.0, 0.05)).unwrap();
+    let mut shoes = Vec::new();
+    for side in [-1.0, 1.0] {
+        for k in 0..80 {
+            let on_ground = k < 40;
+            let x = -3.6 + 0.184 * (k % 40) as f64;
+            let z = if on_ground { 0.09 - 0.02 } else { 1.0 };
+            shoes.push(OrientedBox {
+                center: Point3::new(x, side * 1.2, z),
+                rotation: UnitQuaternion::identity(),
+                half_extents: Vector3::new(0.092, 0.3175, 0.09),
+            });
+        }
+    }
+    let queries: Vec<BodyQuery> = shoes
+        .iter()
+        .map(|s| BodyQuery {
+            shape: s,
+            motion: RigidMotion::at_rest(s.center),
+        })
+        .collect();
+    grid.step(1e-3, &queries);
+    let n = 200;
+    let t = Instant::now();
+    let mut total = 0.0;
+    for _ in 0..n {
+        total += grid
+            .step(1e-3, &queries)
+            .iter()
+            .map(|f| f.force.z)
+            .sum::<f64>();
+    }
+    let per_step = t.elapsed().as_secs_f64() / n as f64;
+    let loaded = grid.nodes().iter().filter(|s| s.in_contact).count();
+    println!(
+        "160 shoes, {} nodes, {loaded} loaded: {:.1} µs per step, {:.0} N",
+        grid.nodes().len(),
+        per_step * 1e6,
+        total / n as f64
+    );
+    assert_eq!(grid.patches().len(), 2);
+    assert!(per_step < 5e-3, "{per_step} s per step");
+}
