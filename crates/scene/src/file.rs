@@ -173,22 +173,48 @@ pub struct StationFile {
 pub struct TrackFile {
     pub shoes_per_side: u32,
     pub pitch_m: f64,
+    /// Distance between the two pins of a shoe (default 0.65 of the pitch); the connector takes the
+    /// rest of the pitch.
+    pub shoe_pin_spacing_m: Option<f64>,
     pub width_m: f64,
+    /// Pad length along the track (default: the pitch less 4 mm).
+    pub pad_length_m: Option<f64>,
     pub shoe_mass_kg: f64,
+    /// `[x, y, z]` of the shoe frame about the centre of mass (default: a solid box).
+    pub shoe_inertia_kg_m2: Option<[f64; 3]>,
     #[serde(default)]
     pub connector_mass_kg: f64,
+    pub connector_inertia_kg_m2: Option<[f64; 3]>,
+    /// Radius of the connector where the sprocket teeth take it (default 0.02 m).
+    pub connector_radius_m: Option<f64>,
+    /// Lateral distance of each end connector from the track centre line (default: half the width).
+    pub connector_y_m: Option<f64>,
     pub pad_thickness_m: f64,
     #[serde(default)]
     pub rubber_pad_thickness_m: f64,
     pub guide_height_m: f64,
+    /// Default 0.04 m.
+    pub guide_width_m: Option<f64>,
+    /// Default 0.4 of the shoe pin spacing.
+    pub guide_length_m: Option<f64>,
     pub bushing_stiffness_nm_per_rad: Option<f64>,
     /// Track centre line, y of the left side in hull coordinates (the right mirrors it).
     pub centre_y_m: f64,
     pub sprocket: SprocketFile,
-    pub idler: IdlerFile,
+    pub idler: TrackWheelFile,
     pub tensioner: TensionerFile,
     #[serde(default)]
-    pub return_rollers: Vec<RollerFile>,
+    pub return_rollers: Vec<TrackWheelFile>,
+    /// Solver settings that replace `[solver]`'s when the track is simulated.
+    pub solver: Option<TrackSolverFile>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSolverFile {
+    pub dt_s: Option<f64>,
+    pub substeps: Option<u32>,
+    pub internal_pgs_iterations: Option<u32>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -196,18 +222,29 @@ pub struct TrackFile {
 pub struct SprocketFile {
     pub x_m: f64,
     pub z_m: f64,
-    pub pitch_radius_m: f64,
+    /// Radius of the pin circle; when given it must fit the teeth and the pitch (within 0.5 %).
+    pub pitch_radius_m: Option<f64>,
     pub teeth: u32,
     pub mass_kg: f64,
+    /// About the axle (default: a disc of the pitch radius).
+    pub inertia_kg_m2: Option<f64>,
 }
 
+/// Idler or return roller.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct IdlerFile {
+pub struct TrackWheelFile {
     pub x_m: f64,
     pub z_m: f64,
     pub radius_m: f64,
-    pub mass_kg: f64,
+    /// Default 30 kg for a roller; required for the idler.
+    pub mass_kg: Option<f64>,
+    /// Overall width of the twin discs (default: that of the first road wheel).
+    pub width_m: Option<f64>,
+    /// Gap between the discs (default: that of the first road wheel).
+    pub twin_gap_m: Option<f64>,
+    /// About the axle (default: a disc).
+    pub inertia_kg_m2: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -226,24 +263,12 @@ pub struct TensionerFile {
     pub preload_n: f64,
     #[serde(default)]
     pub stiffness_n_per_m: f64,
+    /// Total travel, half inwards and half outwards of the idler's given position.
     pub travel_m: f64,
-    /// Direction of travel in the x–z plane, degrees from the hull's +x (forward), positive up.
+    /// Direction of travel outwards (tensioning) in the x–z plane, degrees from the hull's +x
+    /// (forward), positive up: 0 for a front idler pushed forwards, 180 for a rear idler.
     #[serde(default)]
     pub direction_deg: f64,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RollerFile {
-    pub x_m: f64,
-    pub z_m: f64,
-    pub radius_m: f64,
-    #[serde(default = "default_roller_mass_kg")]
-    pub mass_kg: f64,
-}
-
-fn default_roller_mass_kg() -> f64 {
-    30.0
 }
 
 #[derive(Debug, Deserialize)]

@@ -14,6 +14,7 @@ pub mod model;
 pub mod reference;
 mod resolve;
 pub mod soil;
+pub mod wrap;
 
 use std::path::Path;
 

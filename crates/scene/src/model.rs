@@ -229,25 +229,50 @@ pub struct RoadWheel {
     pub twin_gap_m: f64,
 }
 
-/// The track of each side (the right mirrors the left).
+/// The double-pin track of each side (the right mirrors the left).
+///
+/// Shoe frame: origin midway between the shoe's two pins, x along the track (towards the next
+/// shoe), y across (the pin axes), z towards the inside of the loop (the wheels). The pins lie on the
+/// shoe's x axis at `±shoe_pin_spacing_m/2`; the steel pad spans `z ∈ [−pad/2, pad/2]` (its top face is
+/// the wheel path), the rubber pad (if any) hangs below it, the centre guide stands on top of it.
+/// The end connector joins the front pin of one shoe to the rear pin of the next
+/// (`connector_pin_spacing_m = pitch − shoe_pin_spacing_m`).
 #[derive(Clone, Debug)]
 pub struct Track {
     /// Shoes in each loop.
     pub shoes_per_side: u32,
-    /// Pin-to-pin pitch, m.
+    /// Pin-to-pin pitch (shoe plus connector), m.
     pub pitch_m: f64,
-    /// Shoe width, m.
+    /// Distance between the two pins of a shoe, m.
+    pub shoe_pin_spacing_m: f64,
+    /// Distance between the two pins of an end connector, m.
+    pub connector_pin_spacing_m: f64,
+    /// Shoe width (pad length across the track), m.
     pub width_m: f64,
-    /// Shoe body mass, kg.
+    /// Length of the pad along the track (wheel path and ground face), m.
+    pub pad_length_m: f64,
+    /// Shoe body mass (pad, rubber pad, guide), kg.
     pub shoe_mass_kg: f64,
-    /// End-connector mass per shoe, kg.
+    /// Principal inertia of the shoe about its centre of mass (x, y, z of the shoe frame), kg·m².
+    pub shoe_inertia_kg_m2: Vector3<f64>,
+    /// End-connector mass per shoe (one connector body per pitch, carrying both ends), kg.
     pub connector_mass_kg: f64,
+    /// Principal inertia of the connector, kg·m².
+    pub connector_inertia_kg_m2: Vector3<f64>,
+    /// Radius of the connector's sprocket-contact surface, m.
+    pub connector_radius_m: f64,
+    /// Lateral distance of each end connector from the track centre line, m.
+    pub connector_y_m: f64,
     /// Steel pad thickness, m.
     pub pad_thickness_m: f64,
     /// Rubber pad thickness (0: none), m.
     pub rubber_pad_thickness_m: f64,
-    /// Centre-guide height, m.
+    /// Centre-guide height above the wheel path, m.
     pub guide_height_m: f64,
+    /// Centre-guide width (across), m.
+    pub guide_width_m: f64,
+    /// Centre-guide length (along), m.
+    pub guide_length_m: f64,
     /// Rubber bushing stiffness about each pin, N·m/rad (None: free pins).
     pub bushing_stiffness_nm_per_rad: Option<f64>,
     /// Track centre line y (left side), hull coordinates, m.
@@ -260,79 +285,128 @@ pub struct Track {
     pub tensioner: Tensioner,
     /// Return rollers.
     pub return_rollers: Vec<Roller>,
+    /// Solver settings for the run with the track (each `None` keeps `[solver]`'s).
+    pub solver: TrackSolver,
+}
+
+/// Solver settings that replace the scene's when the track is simulated.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackSolver {
+    /// Step, s.
+    pub dt_s: Option<f64>,
+    /// Substeps per step.
+    pub substeps: Option<u32>,
+    /// Internal PGS iterations per substep.
+    pub internal_pgs_iterations: Option<u32>,
 }
 
 impl Track {
+    /// Mass of one shoe plus its connector, kg.
+    pub fn link_mass_kg(&self) -> f64 {
+        self.shoe_mass_kg + self.connector_mass_kg
+    }
+
     /// Mass of one side's loop, kg.
     pub fn loop_mass_kg(&self) -> f64 {
-        self.shoes_per_side as f64 * (self.shoe_mass_kg + self.connector_mass_kg)
+        self.shoes_per_side as f64 * self.link_mass_kg()
+    }
+
+    /// Mass of one side's hull-mounted track parts (sprocket, idler, rollers), kg.
+    pub fn running_gear_mass_kg(&self) -> f64 {
+        self.sprocket.mass_kg
+            + self.idler.mass_kg
+            + self.return_rollers.iter().map(|r| r.mass_kg).sum::<f64>()
+    }
+
+    /// Height of the wheel path above the pin line, m.
+    pub fn inner_height_m(&self) -> f64 {
+        0.5 * self.pad_thickness_m
+    }
+
+    /// Depth of the ground face below the pin line, m.
+    pub fn outer_depth_m(&self) -> f64 {
+        0.5 * self.pad_thickness_m + self.rubber_pad_thickness_m
+    }
+
+    /// Thickness of the track under a road wheel (wheel path to ground face), m.
+    pub fn thickness_m(&self) -> f64 {
+        self.pad_thickness_m + self.rubber_pad_thickness_m
+    }
+
+    /// Area of the ground face of one shoe, m².
+    pub fn pad_area_m2(&self) -> f64 {
+        self.pad_length_m * self.width_m
     }
 }
 
-/// Drive sprocket (hull coordinates x, z).
+/// Drive sprocket (hull coordinates x, z). Two toothed rings at the end connectors' lateral
+/// positions; the connectors seat between the teeth.
 #[derive(Clone, Copy, Debug)]
 pub struct Sprocket {
     /// m.
     pub x_m: f64,
     /// m.
     pub z_m: f64,
-    /// m.
+    /// Radius of the pin circle, m (the one that fits the teeth, the shoe and the connector).
     pub pitch_radius_m: f64,
     /// Number of teeth.
     pub teeth: u32,
     /// kg.
     pub mass_kg: f64,
+    /// About the axle, kg·m².
+    pub inertia_axial_kg_m2: f64,
 }
 
-/// Idler wheel (hull coordinates x, z, at the tensioner's nominal position).
+/// A track wheel that runs on the shoes' wheel path (idler, return roller): twin discs that straddle
+/// the centre guide.
 #[derive(Clone, Copy, Debug)]
-pub struct Idler {
-    /// m.
+pub struct TrackWheel {
+    /// Hull x, m (for the idler: at the tensioner's nominal position).
     pub x_m: f64,
-    /// m.
+    /// Hull z, m.
     pub z_m: f64,
     /// m.
     pub radius_m: f64,
+    /// Overall width of the two discs, m.
+    pub width_m: f64,
+    /// Gap between the discs, m.
+    pub twin_gap_m: f64,
     /// kg.
     pub mass_kg: f64,
+    /// About the axle, kg·m².
+    pub inertia_axial_kg_m2: f64,
 }
+
+/// Idler wheel.
+pub type Idler = TrackWheel;
+/// Return (support) roller.
+pub type Roller = TrackWheel;
 
 /// How the idler is held.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TensionerKind {
-    /// A spring with a preload.
+    /// A spring with a preload: force `preload − k·x` outwards at extension `x` from the nominal
+    /// idler position.
     Spring {
         /// N.
         preload_n: f64,
         /// N/m.
         stiffness_n_per_m: f64,
     },
-    /// Fixed after adjustment.
+    /// Fixed after adjustment (at the position that closes the loop).
     Fixed,
 }
 
-/// Idler tensioner.
+/// Idler tensioner: a slide along `direction` through the idler's nominal position, with
+/// `travel_m/2` either way.
 #[derive(Clone, Copy, Debug)]
 pub struct Tensioner {
     /// Spring or fixed.
     pub kind: TensionerKind,
-    /// Available travel, m.
+    /// Total travel (half inwards, half outwards of the nominal position), m.
     pub travel_m: f64,
-    /// Direction of travel in the x–z plane from +x, rad.
+    /// Direction of travel (outwards, tensioning) in the x–z plane from +x, rad.
     pub direction_rad: f64,
-}
-
-/// Return (support) roller (hull coordinates x, z).
-#[derive(Clone, Copy, Debug)]
-pub struct Roller {
-    /// m.
-    pub x_m: f64,
-    /// m.
-    pub z_m: f64,
-    /// m.
-    pub radius_m: f64,
-    /// kg.
-    pub mass_kg: f64,
 }
 
 /// The ground.

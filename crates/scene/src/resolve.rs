@@ -528,8 +528,181 @@ impl Resolver<'_> {
                 format!("a loop needs at least 8 shoes, got {}", t.shoes_per_side),
             ));
         }
+        let pitch = self.positive(&format!("{k}.pitch_m"), t.pitch_m)?;
+        let ls = match t.shoe_pin_spacing_m {
+            Some(v) => self.positive(&format!("{k}.shoe_pin_spacing_m"), v)?,
+            None => 0.65 * pitch,
+        };
+        if ls >= pitch - 1e-3 {
+            return Err(self.err(
+                format!("{k}.shoe_pin_spacing_m"),
+                format!("the shoe's pins ({ls} m apart) leave no room for the end connector in a pitch of {pitch} m"),
+            ));
+        }
+        let lc = pitch - ls;
+        let width = self.positive(&format!("{k}.width_m"), t.width_m)?;
+        let pad_len = match t.pad_length_m {
+            Some(v) => self.positive(&format!("{k}.pad_length_m"), v)?,
+            None => pitch - 0.004,
+        };
+        if pad_len > pitch {
+            return Err(self.err(
+                format!("{k}.pad_length_m"),
+                format!("the pad ({pad_len} m) is longer than the pitch ({pitch} m)"),
+            ));
+        }
+        let pad = self.positive(&format!("{k}.pad_thickness_m"), t.pad_thickness_m)?;
+        let rubber = self.non_negative(
+            &format!("{k}.rubber_pad_thickness_m"),
+            t.rubber_pad_thickness_m,
+        )?;
+        let shoe_mass = self.positive(&format!("{k}.shoe_mass_kg"), t.shoe_mass_kg)?;
+        let conn_mass =
+            self.non_negative(&format!("{k}.connector_mass_kg"), t.connector_mass_kg)?;
+        let inertia3 = |key: &str, v: Option<[f64; 3]>, dflt: Vector3<f64>| -> R<Vector3<f64>> {
+            match v {
+                Some(i) => {
+                    for (n, c) in i.iter().enumerate() {
+                        self.positive(&format!("{k}.{key}[{n}]"), *c)?;
+                    }
+                    Ok(Vector3::from(i))
+                }
+                None => Ok(dflt),
+            }
+        };
+        let h = pad + rubber;
+        let shoe_inertia = inertia3(
+            "shoe_inertia_kg_m2",
+            t.shoe_inertia_kg_m2,
+            Vector3::new(
+                shoe_mass * (width * width + h * h) / 12.0,
+                shoe_mass * (pad_len * pad_len + h * h) / 12.0,
+                shoe_mass * (pad_len * pad_len + width * width) / 12.0,
+            ),
+        )?;
+        let conn_r = match t.connector_radius_m {
+            Some(v) => self.positive(&format!("{k}.connector_radius_m"), v)?,
+            None => 0.02,
+        };
+        let conn_m = conn_mass.max(1e-3);
+        let conn_inertia = inertia3(
+            "connector_inertia_kg_m2",
+            t.connector_inertia_kg_m2,
+            Vector3::new(
+                conn_m * (width * width) / 12.0,
+                conn_m * (lc * lc) / 12.0 + 0.5 * conn_m * conn_r * conn_r,
+                conn_m * (width * width + lc * lc) / 12.0,
+            ),
+        )?;
+        let conn_y = match t.connector_y_m {
+            Some(v) => self.positive(&format!("{k}.connector_y_m"), v)?,
+            None => 0.5 * width,
+        };
+        let guide_h = self.positive(&format!("{k}.guide_height_m"), t.guide_height_m)?;
+        let guide_w = match t.guide_width_m {
+            Some(v) => self.positive(&format!("{k}.guide_width_m"), v)?,
+            None => 0.04,
+        };
+        let guide_l = match t.guide_length_m {
+            Some(v) => self.positive(&format!("{k}.guide_length_m"), v)?,
+            None => 0.4 * ls,
+        };
         let centre_y = self.positive(&format!("{k}.centre_y_m"), t.centre_y_m)?;
-        let _ = vehicle;
+
+        // Road wheels must straddle the guide.
+        let first = vehicle
+            .stations
+            .first()
+            .map(|s| s.wheel)
+            .ok_or_else(|| self.err("vehicle.left", "needs at least one station"))?;
+        for st in &vehicle.stations {
+            if st.wheel.twin_gap_m <= guide_w {
+                return Err(self.err(
+                    format!("{}.wheel", st.key),
+                    format!(
+                        "the road wheel's twin gap ({} m) must exceed the track's guide width ({guide_w} m) so that the wheel straddles the guide",
+                        st.wheel.twin_gap_m
+                    ),
+                ));
+            }
+        }
+
+        let sp = &t.sprocket;
+        let teeth = if sp.teeth >= 6 {
+            sp.teeth
+        } else {
+            return Err(self.err(
+                format!("{k}.sprocket.teeth"),
+                "a sprocket needs at least 6 teeth",
+            ));
+        };
+        let fit = crate::wrap::sprocket_pitch_radius(teeth, ls, lc);
+        if let Some(r) = sp.pitch_radius_m {
+            let r = self.positive(&format!("{k}.sprocket.pitch_radius_m"), r)?;
+            if ((r - fit) / fit).abs() > 0.005 {
+                let pitch_fit = 2.0 * r * (std::f64::consts::PI / teeth as f64).sin();
+                return Err(self.err(
+                    format!("{k}.sprocket.pitch_radius_m"),
+                    format!(
+                        "the pitch does not fit the sprocket: {teeth} teeth with shoe pins {ls:.4} m and connector pins {lc:.4} m apart need a pin-circle radius of {fit:.4} m, not {r} m (or, at {r} m, a pitch of about {pitch_fit:.4} m)"
+                    ),
+                ));
+            }
+        }
+        let sp_mass = self.positive(&format!("{k}.sprocket.mass_kg"), sp.mass_kg)?;
+        let sprocket = Sprocket {
+            x_m: self.finite(&format!("{k}.sprocket.x_m"), sp.x_m)?,
+            z_m: self.finite(&format!("{k}.sprocket.z_m"), sp.z_m)?,
+            pitch_radius_m: fit,
+            teeth,
+            mass_kg: sp_mass,
+            inertia_axial_kg_m2: match sp.inertia_kg_m2 {
+                Some(v) => self.positive(&format!("{k}.sprocket.inertia_kg_m2"), v)?,
+                None => 0.5 * sp_mass * fit * fit,
+            },
+        };
+        let wheel = |wk: &str, w: &TrackWheelFile, default_mass: Option<f64>| -> R<TrackWheel> {
+            let r = self.positive(&format!("{wk}.radius_m"), w.radius_m)?;
+            let m = match (w.mass_kg, default_mass) {
+                (Some(m), _) => self.positive(&format!("{wk}.mass_kg"), m)?,
+                (None, Some(m)) => m,
+                (None, None) => return Err(self.err(format!("{wk}.mass_kg"), "is required")),
+            };
+            let width_w = match w.width_m {
+                Some(v) => self.positive(&format!("{wk}.width_m"), v)?,
+                None => first.width_m,
+            };
+            let gap = match w.twin_gap_m {
+                Some(v) => self.non_negative(&format!("{wk}.twin_gap_m"), v)?,
+                None => first.twin_gap_m,
+            };
+            if gap <= guide_w || gap >= width_w {
+                return Err(self.err(
+                    format!("{wk}.twin_gap_m"),
+                    format!("the gap between the discs ({gap} m) must exceed the guide width ({guide_w} m) and be smaller than the width ({width_w} m)"),
+                ));
+            }
+            Ok(TrackWheel {
+                x_m: self.finite(&format!("{wk}.x_m"), w.x_m)?,
+                z_m: self.finite(&format!("{wk}.z_m"), w.z_m)?,
+                radius_m: r,
+                width_m: width_w,
+                twin_gap_m: gap,
+                mass_kg: m,
+                inertia_axial_kg_m2: match w.inertia_kg_m2 {
+                    Some(v) => self.positive(&format!("{wk}.inertia_kg_m2"), v)?,
+                    None => 0.5 * m * r * r,
+                },
+            })
+        };
+        let idler = wheel(&format!("{k}.idler"), &t.idler, None)?;
+        let rollers = t
+            .return_rollers
+            .iter()
+            .enumerate()
+            .map(|(i, r)| wheel(&format!("{k}.return_rollers[{i}]"), r, Some(30.0)))
+            .collect::<R<Vec<_>>>()?;
+
         let tensioner = &t.tensioner;
         let kind = match tensioner.kind {
             TensionerKindFile::Spring => TensionerKind::Spring {
@@ -542,61 +715,31 @@ impl Resolver<'_> {
             },
             TensionerKindFile::Fixed => TensionerKind::Fixed,
         };
-        let rollers = t
-            .return_rollers
-            .iter()
-            .enumerate()
-            .map(|(i, r)| {
-                let rk = format!("{k}.return_rollers[{i}]");
-                Ok(Roller {
-                    x_m: self.finite(&format!("{rk}.x_m"), r.x_m)?,
-                    z_m: self.finite(&format!("{rk}.z_m"), r.z_m)?,
-                    radius_m: self.positive(&format!("{rk}.radius_m"), r.radius_m)?,
-                    mass_kg: self.positive(&format!("{rk}.mass_kg"), r.mass_kg)?,
-                })
-            })
-            .collect::<R<Vec<_>>>()?;
-        Ok(Track {
+        let track = Track {
             shoes_per_side: t.shoes_per_side,
-            pitch_m: self.positive(&format!("{k}.pitch_m"), t.pitch_m)?,
-            width_m: self.positive(&format!("{k}.width_m"), t.width_m)?,
-            shoe_mass_kg: self.positive(&format!("{k}.shoe_mass_kg"), t.shoe_mass_kg)?,
-            connector_mass_kg: self
-                .non_negative(&format!("{k}.connector_mass_kg"), t.connector_mass_kg)?,
-            pad_thickness_m: self.positive(&format!("{k}.pad_thickness_m"), t.pad_thickness_m)?,
-            rubber_pad_thickness_m: self.non_negative(
-                &format!("{k}.rubber_pad_thickness_m"),
-                t.rubber_pad_thickness_m,
-            )?,
-            guide_height_m: self.positive(&format!("{k}.guide_height_m"), t.guide_height_m)?,
+            pitch_m: pitch,
+            shoe_pin_spacing_m: ls,
+            connector_pin_spacing_m: lc,
+            width_m: width,
+            pad_length_m: pad_len,
+            shoe_mass_kg: shoe_mass,
+            shoe_inertia_kg_m2: shoe_inertia,
+            connector_mass_kg: conn_mass,
+            connector_inertia_kg_m2: conn_inertia,
+            connector_radius_m: conn_r,
+            connector_y_m: conn_y,
+            pad_thickness_m: pad,
+            rubber_pad_thickness_m: rubber,
+            guide_height_m: guide_h,
+            guide_width_m: guide_w,
+            guide_length_m: guide_l,
             bushing_stiffness_nm_per_rad: t
                 .bushing_stiffness_nm_per_rad
                 .map(|v| self.positive(&format!("{k}.bushing_stiffness_nm_per_rad"), v))
                 .transpose()?,
             centre_y_m: centre_y,
-            sprocket: Sprocket {
-                x_m: self.finite(&format!("{k}.sprocket.x_m"), t.sprocket.x_m)?,
-                z_m: self.finite(&format!("{k}.sprocket.z_m"), t.sprocket.z_m)?,
-                pitch_radius_m: self.positive(
-                    &format!("{k}.sprocket.pitch_radius_m"),
-                    t.sprocket.pitch_radius_m,
-                )?,
-                teeth: if t.sprocket.teeth >= 6 {
-                    t.sprocket.teeth
-                } else {
-                    return Err(self.err(
-                        format!("{k}.sprocket.teeth"),
-                        "a sprocket needs at least 6 teeth",
-                    ));
-                },
-                mass_kg: self.positive(&format!("{k}.sprocket.mass_kg"), t.sprocket.mass_kg)?,
-            },
-            idler: Idler {
-                x_m: self.finite(&format!("{k}.idler.x_m"), t.idler.x_m)?,
-                z_m: self.finite(&format!("{k}.idler.z_m"), t.idler.z_m)?,
-                radius_m: self.positive(&format!("{k}.idler.radius_m"), t.idler.radius_m)?,
-                mass_kg: self.positive(&format!("{k}.idler.mass_kg"), t.idler.mass_kg)?,
-            },
+            sprocket,
+            idler,
             tensioner: Tensioner {
                 kind,
                 travel_m: self.positive(&format!("{k}.tensioner.travel_m"), tensioner.travel_m)?,
@@ -608,7 +751,48 @@ impl Resolver<'_> {
                     .to_radians(),
             },
             return_rollers: rollers,
-        })
+            solver: match &t.solver {
+                None => TrackSolver::default(),
+                Some(ts) => TrackSolver {
+                    dt_s: ts
+                        .dt_s
+                        .map(|v| self.positive(&format!("{k}.solver.dt_s"), v))
+                        .transpose()?,
+                    substeps: match ts.substeps {
+                        Some(0) => {
+                            return Err(
+                                self.err(format!("{k}.solver.substeps"), "must be at least 1")
+                            );
+                        }
+                        v => v,
+                    },
+                    internal_pgs_iterations: match ts.internal_pgs_iterations {
+                        Some(0) => {
+                            return Err(self.err(
+                                format!("{k}.solver.internal_pgs_iterations"),
+                                "must be at least 1",
+                            ));
+                        }
+                        v => v,
+                    },
+                },
+            },
+        };
+        self.check_loop(&track, vehicle)?;
+        Ok(track)
+    }
+
+    /// The loop must close at the design pose (level hull at the design clearance, every road wheel
+    /// on the track on the ground) within the tensioner's travel.
+    fn check_loop(&self, track: &Track, vehicle: &Vehicle) -> R<()> {
+        match crate::wrap::design_closure(track, vehicle) {
+            None | Some(Ok(Ok(_))) => Ok(()),
+            Some(Err(e)) => Err(self.err("track", e)),
+            Some(Ok(Err(e))) => Err(self.err(
+                "track.shoes_per_side",
+                crate::wrap::closure_message(track, &e),
+            )),
+        }
     }
 
     fn terrain(&self, t: &TerrainFile) -> R<Terrain> {

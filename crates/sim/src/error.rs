@@ -28,6 +28,12 @@ pub enum SimError {
         /// Simulated time, s.
         time_s: f64,
     },
+    /// The caller stopped the run (Ctrl-C).
+    #[error("interrupted at t = {time_s:.3} s")]
+    Interrupted {
+        /// Simulated time, s.
+        time_s: f64,
+    },
     /// The hull flies off: too fast, or too far from where it started.
     #[error("the simulation diverged at t = {time_s:.3} s: {what}")]
     Diverged {

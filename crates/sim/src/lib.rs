@@ -34,13 +34,17 @@
 mod error;
 mod options;
 mod settle;
+mod track;
 mod world;
 
 pub use error::SimError;
 pub use options::{SettlingAids, SimOptions};
 pub use settle::{
     Diagnostics, HoldReport, HullPoseReport, SPRING_LAW_TOL_REL, SettleReport, StationReport,
+    TRACK_PENETRATION_TOL_M, TRACK_PIN_GAP_TOL_M, TRACK_REACTION_TOL_REL, TRACK_SPEED_TOL_MPS,
 };
+pub use track::sensors::PerSide;
+pub use track::{TrackReport, TrackSideReport};
 pub use world::{
     BodyKind, BodyShape, BodyView, HullState, LIFT_OFF_LOAD_REL, LIFT_OFF_PERSIST_S,
     MAX_HULL_EXCURSION_M, MAX_HULL_SPEED_MPS, STOP_MARGIN_RAD, STOP_PERSIST_S, Sensors, Simulation,

@@ -43,6 +43,10 @@ pub struct SettlingAids {
     pub hull_angular_damping_per_s: f64,
     /// Settle on frictionless ground (restored afterwards). Default true.
     pub frictionless_settle: bool,
+    /// Linear velocity damping of each track shoe and connector, 1/s. Default 5.
+    pub track_linear_damping_per_s: f64,
+    /// Angular velocity damping of each track shoe and connector, 1/s. Default 5.
+    pub track_angular_damping_per_s: f64,
 }
 
 impl Default for SettlingAids {
@@ -53,6 +57,8 @@ impl Default for SettlingAids {
             hull_linear_damping_per_s: 5.0,
             hull_angular_damping_per_s: 5.0,
             frictionless_settle: true,
+            track_linear_damping_per_s: 5.0,
+            track_angular_damping_per_s: 5.0,
         }
     }
 }

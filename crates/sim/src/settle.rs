@@ -11,6 +11,17 @@ use crate::{SimError, Simulation};
 /// must be below this, relative, for a run to count as settled.
 pub const SPRING_LAW_TOL_REL: f64 = 1e-5;
 
+/// With a track, settled also needs every pin together within this, m.
+pub const TRACK_PIN_GAP_TOL_M: f64 = 5e-4;
+/// With a track, settled also needs every contact penetration below this, m.
+pub const TRACK_PENETRATION_TOL_M: f64 = 2e-3;
+/// With a track, settled also needs the ground reaction within this of the weight, relative.
+pub const TRACK_REACTION_TOL_REL: f64 = 2e-3;
+/// With a track, settled also needs every shoe and connector slower than this over the window, m/s.
+/// The solver leaves the light track bodies a residual jitter of a few mm/s at rest (amplitudes of
+/// micrometres); the parked check bounds what matters, their displacement.
+pub const TRACK_SPEED_TOL_MPS: f64 = 0.02;
+
 /// Hull pose at the end of a run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct HullPoseReport {
@@ -53,8 +64,12 @@ pub struct Diagnostics {
     pub max_hull_speed_mps: f64,
     /// Largest `(max − min)/mean` of a wheel load over that window.
     pub load_drift_rel: f64,
-    /// Largest track pin separation, m (no track yet: `None`).
+    /// Largest track pin separation, m (`None` without a track).
     pub max_pin_gap_m: Option<f64>,
+    /// Deepest contact penetration, m (`None` without a track).
+    pub max_penetration_m: Option<f64>,
+    /// Largest shoe or connector speed over the load window, m/s (`None` without a track).
+    pub max_track_speed_mps: Option<f64>,
 }
 
 /// Result of [`Simulation::settle`].
@@ -88,6 +103,8 @@ pub struct SettleReport {
     pub stations: Vec<StationReport>,
     /// Solver errors.
     pub diagnostics: Diagnostics,
+    /// The track's sensors, when the vehicle has a track.
+    pub track: Option<crate::TrackReport>,
 }
 
 /// Result of [`Simulation::hold`].
@@ -111,6 +128,8 @@ pub struct HoldReport {
     pub final_hull_speed_mps: f64,
     /// Largest `|Q_end − Q_start|/Q_start` over the wheels.
     pub max_load_change_rel: f64,
+    /// Largest displacement of a track shoe, m (`None` without a track).
+    pub max_shoe_displacement_m: Option<f64>,
 }
 
 /// Loads and hull speeds over the last `len` steps.
@@ -118,6 +137,7 @@ struct Window {
     len: usize,
     loads: VecDeque<Vec<f64>>,
     speeds: VecDeque<(f64, f64)>,
+    track_speeds: VecDeque<f64>,
 }
 
 impl Window {
@@ -126,16 +146,23 @@ impl Window {
             len,
             loads: VecDeque::with_capacity(len + 1),
             speeds: VecDeque::with_capacity(len + 1),
+            track_speeds: VecDeque::with_capacity(len + 1),
         }
     }
 
-    fn push(&mut self, loads: Vec<f64>, speed: f64, angular_speed: f64) {
+    fn push(&mut self, loads: Vec<f64>, speed: f64, angular_speed: f64, track_speed: f64) {
         self.loads.push_back(loads);
         self.speeds.push_back((speed, angular_speed));
+        self.track_speeds.push_back(track_speed);
         if self.loads.len() > self.len {
             self.loads.pop_front();
             self.speeds.pop_front();
+            self.track_speeds.pop_front();
         }
+    }
+
+    fn max_track_speed(&self) -> f64 {
+        self.track_speeds.iter().copied().fold(0.0, f64::max)
     }
 
     fn full(&self) -> bool {
@@ -192,13 +219,27 @@ impl Simulation {
     ///
     /// With [`crate::SettlingAids::frictionless_settle`] (and the aids enabled) the ground is
     /// frictionless while this runs; the scene's friction is back when it returns.
-    pub fn settle(&mut self, progress: impl FnMut(f64, f64)) -> Result<SettleReport, SimError> {
-        let release = self.aids().enabled && self.aids().frictionless_settle;
+    pub fn settle(&mut self, mut progress: impl FnMut(f64, f64)) -> Result<SettleReport, SimError> {
+        self.settle_observed(|_, t, fraction| {
+            progress(t, fraction);
+            true
+        })
+    }
+
+    /// [`Simulation::settle`] with an observer that sees the simulation after every step (to record
+    /// it) and returns whether to go on: `false` stops the run with [`SimError::Interrupted`].
+    pub fn settle_observed(
+        &mut self,
+        observer: impl FnMut(&Simulation, f64, f64) -> bool,
+    ) -> Result<SettleReport, SimError> {
+        // With a track the shoes stand on the ground: they keep the ground's friction (without it the
+        // loop slides about on the ground and never comes to rest).
+        let release = self.aids().enabled && self.aids().frictionless_settle && !self.has_track();
         let friction = self.ground_friction();
         if release {
             self.set_ground_friction(0.0);
         }
-        let result = self.settle_inner(progress);
+        let result = self.settle_inner(observer);
         if release {
             self.set_ground_friction(friction);
         }
@@ -207,7 +248,7 @@ impl Simulation {
 
     fn settle_inner(
         &mut self,
-        mut progress: impl FnMut(f64, f64),
+        mut observer: impl FnMut(&Simulation, f64, f64) -> bool,
     ) -> Result<SettleReport, SimError> {
         let cfg = self.scene.settle;
         let dt = self.dt_s();
@@ -220,9 +261,18 @@ impl Simulation {
         for _ in 0..max_steps {
             self.step()?;
             let hull = self.hull_state();
-            window.push(self.loads(), hull.speed_mps, hull.angular_speed_rad_s);
+            window.push(
+                self.loads(),
+                hull.speed_mps,
+                hull.angular_speed_rad_s,
+                self.max_track_speed_mps(),
+            );
             let t = self.time_s - t_start;
-            progress(t, (t / cfg.max_time_s).min(1.0));
+            if !observer(self, t, (t / cfg.max_time_s).min(1.0)) {
+                return Err(SimError::Interrupted {
+                    time_s: self.time_s,
+                });
+            }
             if !window.full() {
                 continue;
             }
@@ -231,6 +281,7 @@ impl Simulation {
                 && w < cfg.hull_angular_speed_tol_rad_s
                 && window.drift() < cfg.load_steady_tol_rel
                 && self.spring_law_error_rel() < SPRING_LAW_TOL_REL
+                && self.track_settled(&window)
             {
                 settled = true;
                 break;
@@ -276,9 +327,24 @@ impl Simulation {
                 max_spring_law_error_rel: self.spring_law_error_rel(),
                 max_hull_speed_mps: window.max_speeds().0,
                 load_drift_rel: window.drift(),
-                max_pin_gap_m: None,
+                max_pin_gap_m: self.max_pin_gap_m(),
+                max_penetration_m: self.has_track().then(|| self.max_penetration_m()),
+                max_track_speed_mps: self.has_track().then(|| window.max_track_speed()),
             },
+            track: self.track_report(),
         })
+    }
+
+    /// The track's own settle criteria (true without a track): pins together, no deep contact,
+    /// ground reaction equal to the weight, shoes at rest over the window.
+    fn track_settled(&self, window: &Window) -> bool {
+        if !self.has_track() {
+            return true;
+        }
+        window.max_track_speed() < TRACK_SPEED_TOL_MPS
+            && self.max_pin_gap_m().unwrap_or(0.0) < TRACK_PIN_GAP_TOL_M
+            && (self.ground_reaction_n() / self.weight_n() - 1.0).abs() < TRACK_REACTION_TOL_REL
+            && self.max_penetration_m() < TRACK_PENETRATION_TOL_M
     }
 
     /// Keep simulating `duration_s` more seconds as things stand (the parked-vehicle check: nothing
@@ -293,6 +359,7 @@ impl Simulation {
         let n = (duration_s / dt).round().max(0.0) as u64;
         let start = self.hull_state();
         let loads0 = self.loads();
+        let shoes0 = self.shoe_positions_m();
         let (t_start, steps_start) = (self.time_s, self.steps);
         let wall = Instant::now();
         for _ in 0..n {
@@ -319,7 +386,16 @@ impl Simulation {
             .zip(&loads0)
             .map(|(q, q0)| (q - q0).abs() / q0.abs().max(f64::MIN_POSITIVE))
             .fold(0.0, f64::max);
+        let max_shoe = self
+            .shoe_positions_m()
+            .iter()
+            .zip(&shoes0)
+            .map(|(a, b)| {
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
         Ok(HoldReport {
+            max_shoe_displacement_m: self.has_track().then_some(max_shoe),
             duration_s: self.time_s - t_start,
             steps: self.steps - steps_start,
             wall_s: wall.elapsed().as_secs_f64(),

@@ -4,7 +4,7 @@
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::*;
-use tracksim_scene::{InitialPose, Scene, Side, Station};
+use tracksim_scene::{InitialPose, Scene, SettleSettings, Side, Station, Vehicle};
 use tracksim_statics::{Equilibrium, HullPose};
 use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
 
@@ -28,7 +28,7 @@ const START_STOP_CLEARANCE_RAD: f64 = std::f64::consts::PI / 180.0;
 const ARM_DISPLAY_RADIUS_M: f64 = 0.05;
 
 const GROUP_WHEEL: Group = Group::GROUP_3;
-const GROUP_GROUND: Group = Group::GROUP_4;
+pub(crate) const GROUP_GROUND: Group = Group::GROUP_4;
 
 /// What a body is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,6 +39,16 @@ pub enum BodyKind {
     Arm,
     /// A road wheel.
     Wheel,
+    /// A track shoe body (pad, rubber pad, centre guide).
+    Shoe,
+    /// A track end connector.
+    Connector,
+    /// A drive sprocket.
+    Sprocket,
+    /// An idler.
+    Idler,
+    /// A return roller.
+    Roller,
 }
 
 /// A body's display shape, in the body's own coordinates.
@@ -144,10 +154,14 @@ pub struct Sensors {
     pub hull: HullState,
     /// Per station, in the scene's order (left from the front, then right).
     pub stations: Vec<StationState>,
-    /// Sum of the wheel loads, N (only wheels touch the ground).
+    /// Vertical force of the ground on the vehicle, N: the sum of the wheel loads without a track,
+    /// of the shoes' ground forces with one.
     pub ground_reaction_n: f64,
-    /// Weight of hull, arms and wheels, N.
+    /// Weight of hull, arms, wheels and (with a track) shoes, connectors, sprockets, idlers and
+    /// rollers, N.
     pub weight_n: f64,
+    /// Track sensors per side (left, right), when the vehicle has a track.
+    pub track: Option<[crate::TrackSideReport; 2]>,
 }
 
 struct BodyRec {
@@ -161,7 +175,9 @@ pub(crate) struct SimStation {
     pub(crate) st: Station,
     pub(crate) label: String,
     arm: RigidBodyHandle,
-    wheel_collider: ColliderHandle,
+    /// Colliders whose contacts make the wheel load: the ground ball without a track, the tread
+    /// balls on the shoes with one.
+    wheel_colliders: Vec<ColliderHandle>,
     joint: ImpulseJointHandle,
     /// Joint axis in hull coordinates (`+y` leading, `−y` trailing): positive torque about it
     /// increases β.
@@ -193,10 +209,11 @@ impl SimStation {
     }
 }
 
-/// A vehicle (hull, arms, wheels; no track yet) on flat rigid ground, in rapier.
+/// A vehicle (hull, arms, wheels, and the track when the scene has one) on flat rigid ground, in
+/// rapier.
 pub struct Simulation {
     pub(crate) world: PhysicsWorld,
-    hull: RigidBodyHandle,
+    pub(crate) hull: RigidBodyHandle,
     ground_collider: ColliderHandle,
     /// Material changed: the next step must rebuild the contacts instead of recycling them.
     refresh_contacts: bool,
@@ -211,6 +228,10 @@ pub struct Simulation {
     pub(crate) time_s: f64,
     pub(crate) steps: u64,
     weight_n: f64,
+    /// Left then right track, when the scene has a track.
+    pub(crate) tracks: Vec<crate::track::TrackSide>,
+    /// The track-augmented statics used for the start pose (see [`Simulation::track_statics`]).
+    pub(crate) track_statics: Option<Equilibrium>,
 }
 
 fn v3(p: &Vector3<f64>) -> Vector {
@@ -233,11 +254,11 @@ fn hull_rotation(pose: &HullPose) -> Rotation {
 
 /// Start pose of the hull and arm angles, per the scene's (or the options') initial pose.
 fn start_pose(
-    scene: &Scene,
+    v: &Vehicle,
+    settle: &SettleSettings,
     kind: InitialPose,
     statics: &Result<Equilibrium, tracksim_statics::StaticsError>,
 ) -> Result<(HullPose, Vec<f64>), SimError> {
-    let v = &scene.vehicle;
     match kind {
         InitialPose::Statics => {
             let eq = statics.as_ref().map_err(|e| SimError::Statics(e.clone()))?;
@@ -249,7 +270,7 @@ fn start_pose(
                 (None, Ok(eq)) => eq.pose.clearance_m,
                 (None, Err(e)) => return Err(SimError::Statics(e.clone())),
             };
-            let pose = HullPose::level(base + scene.settle.drop_height_m);
+            let pose = HullPose::level(base + settle.drop_height_m);
             let betas = v
                 .stations
                 .iter()
@@ -284,13 +305,40 @@ impl Simulation {
         }
         let statics = tracksim_statics::solve(v);
         let initial_pose = options.initial_pose.unwrap_or(scene.settle.initial_pose);
-        let (pose, betas) = start_pose(scene, initial_pose, &statics)?;
+        // With a track the wheels stand on the shoes: start from the statics of the vehicle with the
+        // track under its wheels and the track's hull-borne weight on the hull (two passes: the
+        // second with the off-ground shoes of the loop wrapped at the first pass's pose).
+        let (start_statics, pose, betas) = match &scene.track {
+            None => {
+                let (pose, betas) = start_pose(v, &scene.settle, initial_pose, &statics)?;
+                (statics.clone(), pose, betas)
+            }
+            Some(t) => {
+                let aug0 = crate::track::augmented_vehicle(v, t, &[]);
+                let eq0 = tracksim_statics::solve(&aug0);
+                let (pose0, betas0) = start_pose(&aug0, &scene.settle, initial_pose, &eq0)?;
+                let off = crate::track::offground_masses(t, v, &pose0, &betas0)?;
+                let aug = crate::track::augmented_vehicle(v, t, &off);
+                let eq = tracksim_statics::solve(&aug);
+                let (pose, betas) = start_pose(&aug, &scene.settle, initial_pose, &eq)?;
+                (eq, pose, betas)
+            }
+        };
         let threads = options.threads.unwrap_or(scene.solver.threads).max(1);
 
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -G);
         {
-            let s = &scene.solver;
+            let mut s = scene.solver;
+            if let Some(t) = &scene.track {
+                s.dt_s = t.solver.dt_s.unwrap_or(s.dt_s);
+                s.substeps = t.solver.substeps.unwrap_or(s.substeps);
+                s.internal_pgs_iterations = t
+                    .solver
+                    .internal_pgs_iterations
+                    .unwrap_or(s.internal_pgs_iterations);
+            }
+            let s = &s;
             let p = &mut world.integration_parameters;
             p.dt = s.dt_s;
             p.num_solver_iterations = s.substeps as usize;
@@ -300,6 +348,14 @@ impl Simulation {
             // the one that acts.
             p.static_contact_softness =
                 SpringCoefficients::new(s.contact_natural_frequency_hz, s.contact_damping_ratio);
+            // With a track the wheels press on shoes (dynamic–dynamic contacts): those are soft in
+            // proportion to the lighter body, so they take the same stiff setting.
+            if scene.track.is_some() {
+                p.contact_softness = SpringCoefficients::new(
+                    s.contact_natural_frequency_hz,
+                    s.contact_damping_ratio,
+                );
+            }
             p.friction_model = FrictionModel::Simplified;
         }
         world
@@ -318,7 +374,7 @@ impl Simulation {
                 .friction_combine_rule(CoefficientCombineRule::Min)
                 .collision_groups(InteractionGroups::new(
                     GROUP_GROUND,
-                    GROUP_WHEEL,
+                    GROUP_WHEEL | crate::track::GROUP_PAD_OUT,
                     InteractionTestMode::And,
                 )),
             ground,
@@ -400,18 +456,31 @@ impl Simulation {
                     ))
                     .can_sleep(false),
             );
-            let wheel_collider = world.colliders.insert_with_parent(
-                ColliderBuilder::new(SharedShape::ball(w.radius_m))
-                    .density(0.0)
-                    .friction(mu)
-                    .collision_groups(InteractionGroups::new(
-                        GROUP_WHEEL,
-                        GROUP_GROUND,
-                        InteractionTestMode::And,
-                    )),
-                wheel,
-                &mut world.bodies,
-            );
+            let wheel_colliders = if scene.track.is_some() {
+                crate::track::twin_wheel_colliders(
+                    &mut world,
+                    wheel,
+                    w.radius_m,
+                    w.width_m,
+                    w.twin_gap_m,
+                )
+                .0
+            } else {
+                vec![
+                    world.colliders.insert_with_parent(
+                        ColliderBuilder::new(SharedShape::ball(w.radius_m))
+                            .density(0.0)
+                            .friction(mu)
+                            .collision_groups(InteractionGroups::new(
+                                GROUP_WHEEL,
+                                GROUP_GROUND,
+                                InteractionTestMode::And,
+                            )),
+                        wheel,
+                        &mut world.bodies,
+                    ),
+                ]
+            };
             let joint = world.impulse_joints.insert(
                 hull,
                 arm,
@@ -432,14 +501,30 @@ impl Simulation {
 
             // Settling aid: ζ of critical for a hull share m = M/N on the wheel rate k_w, turned
             // into a rotary coefficient through the lever b·cos β.
-            let beta_ref = statics
+            let beta_ref = start_statics
                 .as_ref()
                 .map(|eq| eq.stations[i].beta_rad)
                 .unwrap_or(beta);
             let k_w = tracksim_statics::stiffness::wheel_rate_n_per_m(st, beta_ref).max(0.0);
             let lever = b * beta_ref.cos();
-            let aid_damping =
+            let aid_wanted =
                 aids.arm_damping_ratio * 2.0 * (k_w * h.mass_kg / n).sqrt() * lever * lever;
+            // The aid is an explicit torque, applied once a step: with the wheel off the ground it
+            // acts on the arm and wheel alone, and c·dt/I above 2 would make it blow up (a light
+            // M113 arm hanging from a drop did). Keep the explicit damping on the arm, aid plus the
+            // scene's own rotary damper, to c·dt/I ≤ 1 (an explicit step then never overshoots).
+            let inertia_about_pivot = st.arm.inertia_kg_m2
+                + st.arm.mass_kg * st.arm.cg_from_pivot_m.powi(2)
+                + st.wheel.mass_kg * b * b;
+            let scene_rotary = match st.damper {
+                Some(tracksim_suspension::Damper::Rotary(
+                    tracksim_suspension::DamperLaw::Linear { coefficient },
+                )) => coefficient,
+                _ => 0.0,
+            };
+            let dt = world.integration_parameters.dt;
+            let aid_cap = (inertia_about_pivot / dt - scene_rotary).max(0.0);
+            let aid_damping = aid_wanted.min(aid_cap);
 
             bodies.push(BodyRec {
                 name: format!("arm_{label}"),
@@ -464,7 +549,7 @@ impl Simulation {
                 st: st.clone(),
                 label,
                 arm,
-                wheel_collider,
+                wheel_colliders,
                 joint,
                 axis_hull,
                 aid_damping,
@@ -478,6 +563,40 @@ impl Simulation {
                 off_since: None,
                 stop_since: None,
             });
+        }
+
+        let mut tracks = Vec::new();
+        let mut weight_kg = v.mass_kg();
+        if let Some(t) = &scene.track {
+            let mut names = Vec::new();
+            for side in [Side::Left, Side::Right] {
+                let idx: Vec<usize> = (0..v.stations.len())
+                    .filter(|&i| v.stations[i].side == side)
+                    .collect();
+                let sts: Vec<Station> = idx.iter().map(|&i| v.stations[i].clone()).collect();
+                let bs: Vec<f64> = idx.iter().map(|&i| betas[i]).collect();
+                tracks.push(crate::track::build_side(
+                    &mut world,
+                    hull,
+                    &hull_pose,
+                    t,
+                    side,
+                    &sts,
+                    &bs,
+                    &aids,
+                    ground_collider,
+                    &mut names,
+                )?);
+                weight_kg += t.loop_mass_kg() + t.running_gear_mass_kg();
+            }
+            for nb in names {
+                bodies.push(BodyRec {
+                    name: nb.name,
+                    kind: nb.kind,
+                    handle: nb.handle,
+                    shape: nb.shape,
+                });
+            }
         }
 
         let mut sim = Simulation {
@@ -495,7 +614,13 @@ impl Simulation {
             start_origin: hull_pose.translation,
             time_s: 0.0,
             steps: 0,
-            weight_n: G * v.mass_kg(),
+            weight_n: G * weight_kg,
+            tracks,
+            track_statics: if scene.track.is_some() {
+                start_statics.ok()
+            } else {
+                None
+            },
         };
         sim.read_arms();
         Ok(sim)
@@ -546,7 +671,7 @@ impl Simulation {
         self.statics.as_ref()
     }
 
-    /// Total weight (hull, arms, wheels), N.
+    /// Total weight (hull, arms, wheels, and the track parts when there is a track), N.
     pub fn weight_n(&self) -> f64 {
         self.weight_n
     }
@@ -575,6 +700,21 @@ impl Simulation {
         let hull = &mut self.world.bodies[self.hull];
         hull.set_linear_damping(lin);
         hull.set_angular_damping(ang);
+        let (tl, ta) = if enabled {
+            (
+                self.aids.track_linear_damping_per_s,
+                self.aids.track_angular_damping_per_s,
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        for side in &self.tracks {
+            for h in &side.chain {
+                let b = &mut self.world.bodies[*h];
+                b.set_linear_damping(tl);
+                b.set_angular_damping(ta);
+            }
+        }
     }
 
     /// The ground's friction coefficient now in force.
@@ -651,21 +791,25 @@ impl Simulation {
         }
         let hull = &mut self.world.bodies[self.hull];
         hull.reset_torques(false);
+        hull.reset_forces(false);
         hull.add_torque(hull_torque, false);
+        let hull = self.hull;
+        for side in &mut self.tracks {
+            side.apply_forces(&mut self.world, hull, aids_on);
+            side.sprocket.apply(&mut self.world);
+        }
     }
 
     fn read_loads(&mut self) {
         let dt = self.dt_s();
         for s in &mut self.stations {
             let mut fz = 0.0;
-            for pair in self.world.narrow_phase.contact_pairs_with(s.wheel_collider) {
-                // The impulse acts on collider2 along the manifold normal.
-                let sign = if pair.collider2 == s.wheel_collider {
-                    1.0
-                } else {
-                    -1.0
-                };
-                fz += sign * pair.total_impulse().z / dt;
+            for c in &s.wheel_colliders {
+                for pair in self.world.narrow_phase.contact_pairs_with(*c) {
+                    // The impulse acts on collider2 along the manifold normal.
+                    let sign = if pair.collider2 == *c { 1.0 } else { -1.0 };
+                    fz += sign * pair.total_impulse().z / dt;
+                }
             }
             s.load_n = fz;
         }
@@ -814,9 +958,25 @@ impl Simulation {
             .collect()
     }
 
-    /// Sum of the wheel loads, N.
+    /// Vertical force of the ground on the vehicle, N: the sum of the wheel loads without a track,
+    /// the sum of the shoes' ground forces with one.
     pub fn ground_reaction_n(&self) -> f64 {
-        self.stations.iter().map(|s| s.load_n).sum()
+        if self.tracks.is_empty() {
+            return self.stations.iter().map(|s| s.load_n).sum();
+        }
+        let dt = self.dt_s();
+        self.tracks
+            .iter()
+            .flat_map(|t| t.links.iter())
+            .map(|l| {
+                crate::track::sensors::ground_force(
+                    &self.world,
+                    l.ground_face,
+                    self.ground_collider,
+                    dt,
+                )
+            })
+            .sum()
     }
 
     /// Every sensor.
@@ -827,6 +987,7 @@ impl Simulation {
             stations: self.station_states(),
             ground_reaction_n: self.ground_reaction_n(),
             weight_n: self.weight_n,
+            track: self.track_sides(),
         }
     }
 

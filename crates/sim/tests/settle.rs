@@ -19,8 +19,14 @@ const PAPER: &str = concat!(
 const BAR_LINE: &str =
     "torsion_bar = { shear_modulus_gpa = 80.0, diameter_m = 0.058, active_length_m = 2.2 }";
 
+/// The paper scene without its `[track]` sections: these tests are about the vehicle on its road
+/// wheels (the CLI's `--no-track`; `tests/track.rs` covers the track).
 fn paper_text() -> String {
-    std::fs::read_to_string(PAPER).expect("paper scene")
+    let text = std::fs::read_to_string(PAPER).expect("paper scene");
+    match (text.find("\n[track]"), text.find("\n[terrain]")) {
+        (Some(a), Some(b)) if a < b => format!("{}{}", &text[..a], &text[b..]),
+        _ => text,
+    }
 }
 
 /// `text` with `from` replaced by `to`, insisting that `from` is there (the edits below must not

@@ -1,0 +1,548 @@
+//! Geometric wrapping of a track loop in the plane of the track (hull x, z): the belt around the
+//! running gear's circles (tangent runs and arcs, the convex hull of the circles), the shoe-by-shoe
+//! placement of the pins at the true chord lengths, and the closure of the loop by the tensioner.
+//!
+//! Used by the scene checks (too few shoes, a tensioner that cannot reach) at the design pose, and by
+//! the simulation to lay out the loop at its start pose.
+
+use std::f64::consts::{PI, TAU};
+
+/// What a circle of the belt belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    /// The drive sprocket.
+    Sprocket,
+    /// The idler.
+    Idler,
+    /// Road wheel, 0-based index from the front.
+    RoadWheel(usize),
+    /// Return roller, 0-based index in the scene's order.
+    Roller(usize),
+}
+
+/// A circle the pin line wraps: centre (hull x, z) and the radius of the pin line around it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Circle {
+    /// Hull x, m.
+    pub x: f64,
+    /// Hull z, m.
+    pub z: f64,
+    /// Pin-line radius, m.
+    pub r: f64,
+    /// Owner.
+    pub part: Part,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Seg {
+    Line {
+        a: [f64; 2],
+        b: [f64; 2],
+    },
+    Arc {
+        c: [f64; 2],
+        r: f64,
+        a0: f64,
+        sweep: f64,
+    },
+}
+
+impl Seg {
+    fn len(&self) -> f64 {
+        match *self {
+            Seg::Line { a, b } => (b[0] - a[0]).hypot(b[1] - a[1]),
+            Seg::Arc { r, sweep, .. } => r * sweep,
+        }
+    }
+    fn at(&self, s: f64) -> [f64; 2] {
+        match *self {
+            Seg::Line { a, b } => {
+                let l = self.len().max(1e-300);
+                let f = s / l;
+                [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]
+            }
+            Seg::Arc { c, r, a0, .. } => {
+                let a = a0 + s / r;
+                [c[0] + r * a.cos(), c[1] + r * a.sin()]
+            }
+        }
+    }
+}
+
+/// The pin line of a loop: a closed counter-clockwise path in the (x, z) plane (bottom run
+/// forwards, top run backwards), starting at the bottom of its lowest circle.
+#[derive(Clone, Debug)]
+pub struct Belt {
+    segs: Vec<Seg>,
+    starts: Vec<f64>,
+    /// Length of the path, m.
+    pub length_m: f64,
+    /// Circles in the order the belt touches them (from the start), with the arc angle wrapped, rad.
+    pub wrapped: Vec<(Circle, f64)>,
+}
+
+fn norm_angle(a: f64) -> f64 {
+    a.rem_euclid(TAU)
+}
+
+impl Belt {
+    /// The convex hull of the circles (gift wrapping), as a belt that keeps them all on its left.
+    pub fn around(circles: &[Circle]) -> Result<Belt, String> {
+        if circles.len() < 2 {
+            return Err("a loop needs at least two wheels to wrap".into());
+        }
+        // The lowest point of the hull starts the bottom run (ties: the rear-most circle, so that the
+        // others follow as the belt runs forwards).
+        let lowest = circles
+            .iter()
+            .map(|c| c.z - c.r)
+            .fold(f64::INFINITY, f64::min);
+        let start = (0..circles.len())
+            .filter(|&i| circles[i].z - circles[i].r - lowest < 1e-9)
+            .min_by(|&a, &b| circles[a].x.partial_cmp(&circles[b].x).unwrap())
+            .unwrap();
+
+        let mut order = vec![start];
+        let mut dirs = vec![];
+        let mut cur = start;
+        let mut theta = 0.0; // travel direction at the start: +x
+        for _ in 0..=circles.len() {
+            let ci = circles[cur];
+            let mut best: Option<(usize, f64, f64, f64)> = None; // (j, turn, phi, tangent length)
+            for (j, cj) in circles.iter().enumerate() {
+                if j == cur {
+                    continue;
+                }
+                let d = [cj.x - ci.x, cj.z - ci.z];
+                let dl = d[0].hypot(d[1]);
+                if dl <= (ci.r - cj.r).abs() + 1e-12 {
+                    continue; // one inside the other
+                }
+                let psi = d[1].atan2(d[0]);
+                let phi = psi + ((ci.r - cj.r) / dl).asin();
+                let mut turn = norm_angle(phi - theta);
+                if turn > TAU - 1e-9 {
+                    turn = 0.0;
+                }
+                let tl = (dl * dl - (ci.r - cj.r).powi(2)).max(0.0).sqrt();
+                let better = match best {
+                    None => true,
+                    Some((_, bt, _, bl)) => turn < bt - 1e-9 || (turn < bt + 1e-9 && tl < bl),
+                };
+                if better {
+                    best = Some((j, turn, phi, tl));
+                }
+            }
+            let (j, _, phi, _) = best.ok_or("cannot wrap the wheels")?;
+            dirs.push(phi);
+            theta = phi;
+            cur = j;
+            if j == start {
+                break;
+            }
+            order.push(j);
+        }
+        if cur != start {
+            return Err("the belt around the wheels does not close".into());
+        }
+        // Segments: start at the bottom of circle `start` (angle −π/2), arc to the first exit, line,
+        // arc, … and the last arc back to −π/2 on the start circle.
+        let n = order.len();
+        let mut segs = Vec::new();
+        let mut wrapped = Vec::new();
+        let mut entry = -PI / 2.0;
+        for k in 0..n {
+            let c = circles[order[k]];
+            let exit = dirs[k] - PI / 2.0;
+            let sweep = if k == 0 {
+                norm_angle(exit - entry)
+            } else {
+                let s = norm_angle(exit - entry);
+                if s > TAU - 1e-9 { 0.0 } else { s }
+            };
+            let sweep = if sweep > TAU - 1e-9 { 0.0 } else { sweep };
+            segs.push(Seg::Arc {
+                c: [c.x, c.z],
+                r: c.r,
+                a0: entry,
+                sweep,
+            });
+            wrapped.push((c, sweep));
+            let next = circles[order[(k + 1) % n]];
+            let a = [c.x + c.r * exit.cos(), c.z + c.r * exit.sin()];
+            let b = [next.x + next.r * exit.cos(), next.z + next.r * exit.sin()];
+            segs.push(Seg::Line { a, b });
+            entry = exit;
+        }
+        // Back on the start circle: arc from the last entry to the bottom.
+        let c = circles[start];
+        let sweep = norm_angle(-PI / 2.0 - entry);
+        let sweep = if sweep > TAU - 1e-9 { 0.0 } else { sweep };
+        segs.push(Seg::Arc {
+            c: [c.x, c.z],
+            r: c.r,
+            a0: entry,
+            sweep,
+        });
+        wrapped[0].1 += sweep;
+        let mut starts = Vec::with_capacity(segs.len());
+        let mut total = 0.0;
+        for s in &segs {
+            starts.push(total);
+            total += s.len();
+        }
+        Ok(Belt {
+            segs,
+            starts,
+            length_m: total,
+            wrapped,
+        })
+    }
+
+    /// The point at arc length `s` from the start (taken modulo the length).
+    pub fn at(&self, s: f64) -> [f64; 2] {
+        let s = s.rem_euclid(self.length_m);
+        let k = match self.starts.binary_search_by(|x| x.partial_cmp(&s).unwrap()) {
+            Ok(k) => k,
+            Err(k) => k.saturating_sub(1),
+        };
+        self.segs[k].at(s - self.starts[k])
+    }
+
+    /// Pins placed from the start at the given chord lengths in turn (`count` chords): their arc
+    /// positions and points. The last pin ends the last chord.
+    pub fn place(&self, chords: &[f64], count: usize) -> Vec<(f64, [f64; 2])> {
+        let mut out = Vec::with_capacity(count + 1);
+        let mut s = 0.0;
+        let mut p = self.at(0.0);
+        out.push((s, p));
+        for k in 0..count {
+            let c = chords[k % chords.len()];
+            // |P(s') − P(s)| grows with s' over less than half a loop; the chord never exceeds the
+            // arc, so the root lies in [s + c, s + 2c] for any sensible wheel radius.
+            let (mut lo, mut hi) = (s + c * (1.0 - 1e-12), s + 2.0 * c);
+            let dist = |t: f64| {
+                let q = self.at(t);
+                (q[0] - p[0]).hypot(q[1] - p[1])
+            };
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if dist(mid) < c {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            s = 0.5 * (lo + hi);
+            p = self.at(s);
+            out.push((s, p));
+        }
+        out
+    }
+
+    /// Arc length by which `count` chords overrun the loop (positive: the chain is longer than the
+    /// path, the loop needs the idler further out).
+    pub fn closure_m(&self, chords: &[f64], count: usize) -> f64 {
+        let pins = self.place(chords, count);
+        pins.last().unwrap().0 - self.length_m
+    }
+}
+
+/// The pin-line radius of a shoe wrapped on a wheel whose running surface has `radius_m`: the shoe's
+/// inner face lies `inner_m` above its pin line and its pins are `shoe_pins_m` apart, so a shoe
+/// tangent to the wheel has its pins on this circle.
+pub fn wrapped_pin_radius(radius_m: f64, inner_m: f64, shoe_pins_m: f64) -> f64 {
+    (radius_m + inner_m).hypot(0.5 * shoe_pins_m)
+}
+
+/// The radius of the pin circle of a sprocket with `teeth` teeth that takes one shoe (pins `ls` apart)
+/// and one connector (pins `lc` apart) per tooth: `2·asin(ls/2R) + 2·asin(lc/2R) = 2π/teeth`.
+pub fn sprocket_pitch_radius(teeth: u32, ls: f64, lc: f64) -> f64 {
+    let target = TAU / teeth as f64;
+    let f = |r: f64| 2.0 * (ls / (2.0 * r)).asin() + 2.0 * (lc / (2.0 * r)).asin() - target;
+    let (mut lo, mut hi) = (0.5 * ls.max(lc) + 1e-12, 100.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Result of closing a loop with the tensioner.
+#[derive(Clone, Debug)]
+pub struct Closure {
+    /// Tensioner extension from its nominal position that closes the loop, m (positive outwards).
+    pub extension_m: f64,
+    /// The belt at that extension.
+    pub belt: Belt,
+}
+
+/// Why a loop does not close.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClosureError {
+    /// Shoes that would close the loop with the idler at its nominal position (fractional).
+    pub shoes_nominal: f64,
+    /// Shoes that close the loop at the innermost and outermost tensioner positions (fractional).
+    pub shoes_range: [f64; 2],
+}
+
+/// Find the tensioner extension in `[lo, hi]` at which `shoes` shoes (pins `ls` and `lc` apart in
+/// turn) close the belt around `circles(extension)`.
+pub fn close_loop(
+    circles: impl Fn(f64) -> Vec<Circle>,
+    shoes: u32,
+    ls: f64,
+    lc: f64,
+    lo: f64,
+    hi: f64,
+) -> Result<Result<Closure, ClosureError>, String> {
+    let chords = [ls, lc];
+    let count = 2 * shoes as usize;
+    let pitch = ls + lc;
+    let err = |x: f64| -> Result<(f64, Belt), String> {
+        let belt = Belt::around(&circles(x))?;
+        Ok((belt.closure_m(&chords, count), belt))
+    };
+    let (e_lo, _) = err(lo)?;
+    let (e_hi, _) = err(hi)?;
+    if e_lo.signum() == e_hi.signum() && e_lo != 0.0 && e_hi != 0.0 {
+        let (e0, _) = err(0.0)?;
+        let n = shoes as f64;
+        return Ok(Err(ClosureError {
+            shoes_nominal: n - e0 / pitch,
+            shoes_range: [n - e_lo / pitch, n - e_hi / pitch],
+        }));
+    }
+    // The overrun falls as the idler moves out (the path grows): bisect.
+    let (mut a, mut b) = (lo, hi);
+    let mut fa = e_lo;
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        let (fm, _) = err(m)?;
+        if fm.signum() == fa.signum() {
+            a = m;
+            fa = fm;
+        } else {
+            b = m;
+        }
+    }
+    let x = 0.5 * (a + b);
+    let (_, belt) = err(x)?;
+    Ok(Ok(Closure {
+        extension_m: x,
+        belt,
+    }))
+}
+
+/// The circles one side's pin line wraps, in hull (x, z): road wheels at the arm angles `betas` (one per
+/// station of `stations`, from the front), the idler moved `extension_m` along the tensioner, the
+/// sprocket and the return rollers.
+///
+/// Radii: a road wheel's is its radius plus the pad's inner height (the pin line of a flat run under
+/// it); the idler's and the rollers' that of a shoe wrapped on them ([`wrapped_pin_radius`]); the
+/// sprocket's is its pin circle.
+pub fn circles(
+    track: &crate::Track,
+    stations: &[crate::Station],
+    betas: &[f64],
+    extension_m: f64,
+) -> Vec<Circle> {
+    let hin = track.inner_height_m();
+    let ls = track.shoe_pin_spacing_m;
+    let mut out = Vec::new();
+    for (i, (st, b)) in stations.iter().zip(betas).enumerate() {
+        let c = st.wheel_centre_m(*b);
+        out.push(Circle {
+            x: c.x,
+            z: c.z,
+            r: st.wheel.radius_m + hin,
+            part: Part::RoadWheel(i),
+        });
+    }
+    let d = track.tensioner.direction_rad;
+    let id = &track.idler;
+    out.push(Circle {
+        x: id.x_m + extension_m * d.cos(),
+        z: id.z_m + extension_m * d.sin(),
+        r: wrapped_pin_radius(id.radius_m, hin, ls),
+        part: Part::Idler,
+    });
+    let sp = &track.sprocket;
+    out.push(Circle {
+        x: sp.x_m,
+        z: sp.z_m,
+        r: sp.pitch_radius_m,
+        part: Part::Sprocket,
+    });
+    for (i, r) in track.return_rollers.iter().enumerate() {
+        out.push(Circle {
+            x: r.x_m,
+            z: r.z_m,
+            r: wrapped_pin_radius(r.radius_m, hin, ls),
+            part: Part::Roller(i),
+        });
+    }
+    out
+}
+
+/// The loop closed at the design pose: level hull at the design clearance, every left road wheel
+/// on the track on flat ground. `None` when the pose is unknown (no design clearance) or a wheel
+/// cannot reach the ground there.
+pub fn design_closure(
+    track: &crate::Track,
+    vehicle: &crate::Vehicle,
+) -> Option<Result<Result<Closure, ClosureError>, String>> {
+    let clearance = vehicle.hull.design_clearance_m?;
+    let stations: Vec<_> = vehicle.side(crate::Side::Left).cloned().collect();
+    let mut betas = Vec::new();
+    for st in &stations {
+        let z = st.wheel.radius_m + track.thickness_m() - clearance;
+        let s = (st.pivot_m.z - z) / st.arm.length_m;
+        if !(-1.0..=1.0).contains(&s) {
+            return None;
+        }
+        betas.push(s.asin());
+    }
+    let half = 0.5 * track.tensioner.travel_m;
+    Some(close_loop(
+        |x| circles(track, &stations, &betas, x),
+        track.shoes_per_side,
+        track.shoe_pin_spacing_m,
+        track.connector_pin_spacing_m,
+        -half,
+        half,
+    ))
+}
+
+/// The message for a loop that does not close: how many shoes would.
+pub fn closure_message(track: &crate::Track, e: &ClosureError) -> String {
+    let n = track.shoes_per_side;
+    let half = 0.5 * track.tensioner.travel_m;
+    let [a, b] = e.shoes_range;
+    let (lo, hi) = (a.min(b), a.max(b));
+    let fits = if lo.ceil() <= hi.floor() {
+        if lo.ceil() == hi.floor() {
+            format!("use {} shoes", lo.ceil())
+        } else {
+            format!("use {} to {} shoes", lo.ceil(), hi.floor())
+        }
+    } else {
+        "no whole number of shoes fits that travel: move the idler or give the tensioner more travel"
+            .to_string()
+    };
+    format!(
+        "{n} shoes of pitch {p} m cannot close the loop: with the idler at its nominal position the loop takes {n0:.2} shoes, and the tensioner's travel (±{half} m) covers {lo:.2} to {hi:.2} shoes; {fits}",
+        p = track.pitch_m,
+        n0 = e.shoes_nominal,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(x: f64, z: f64, r: f64, part: Part) -> Circle {
+        Circle { x, z, r, part }
+    }
+
+    #[test]
+    fn two_equal_circles_make_a_stadium() {
+        let belt = Belt::around(&[
+            c(0.0, 0.0, 0.5, Part::RoadWheel(0)),
+            c(2.0, 0.0, 0.5, Part::Idler),
+        ])
+        .unwrap();
+        assert!(
+            (belt.length_m - (4.0 + PI)).abs() < 1e-12,
+            "{}",
+            belt.length_m
+        );
+        let p = belt.at(1.0);
+        assert!((p[0] - 1.0).abs() < 1e-12 && (p[1] + 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn colinear_bottom_wheels_are_all_on_the_belt() {
+        let circles: Vec<_> = (0..5)
+            .map(|i| c(i as f64, 0.0, 0.3, Part::RoadWheel(i)))
+            .chain([c(2.0, 1.0, 0.3, Part::Roller(0))])
+            .collect();
+        let belt = Belt::around(&circles).unwrap();
+        assert_eq!(belt.wrapped.len(), 6);
+    }
+
+    #[test]
+    #[ignore]
+    fn print_scene_closures() {
+        for name in [
+            "paper-7wheel-torsion",
+            "heavy-6wheel-hybrid",
+            "m113-double-pin",
+        ] {
+            let path = format!("{}/../../scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+            let text = std::fs::read_to_string(&path).unwrap();
+            let mut file = crate::parse_file(&path, &text).unwrap();
+            let Some(t) = file.track.as_mut() else {
+                continue;
+            };
+            t.tensioner.travel_m = 10.0;
+            let n = t.shoes_per_side;
+            let Ok(scene) = crate::resolve::Resolver {
+                file: &path,
+                base_dir: None,
+            }
+            .scene(name, &text, file) else {
+                println!("{name}: does not resolve");
+                continue;
+            };
+            let track = scene.track.unwrap();
+            let c = design_closure(&track, &scene.vehicle).unwrap().unwrap();
+            match c {
+                Ok(c) => println!(
+                    "{name}: {n} shoes close at extension {:+.4} m, belt {:.4} m = {:.3} pitches; wrapped {:?}",
+                    c.extension_m,
+                    c.belt.length_m,
+                    c.belt.length_m / track.pitch_m,
+                    c.belt
+                        .wrapped
+                        .iter()
+                        .map(|(c, a)| (c.part, a.to_degrees()))
+                        .collect::<Vec<_>>()
+                ),
+                Err(e) => println!("{name}: {e:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn sprocket_radius_fits_the_chords() {
+        // Chrono's M113 sprocket: 10 teeth, 0.0984 + 0.054 m: 0.2438 m (its "assembly radius" is 0.242).
+        let r = sprocket_pitch_radius(10, 0.0984, 0.054);
+        assert!((r - 0.24381).abs() < 1e-5, "{r}");
+        let total = 10.0 * (2.0 * (0.0984 / (2.0 * r)).asin() + 2.0 * (0.054 / (2.0 * r)).asin());
+        assert!((total - TAU).abs() < 1e-12);
+    }
+
+    #[test]
+    fn pins_on_a_stadium_close_at_the_chord_length() {
+        // Two equal circles of radius r, centres 2 m apart; 2·n chords of length c alternate. On
+        // the straight runs chords equal arcs; the belt is closed by the walk when the chord
+        // count times c matches the polygon's perimeter, which the walk must reproduce exactly.
+        let belt = Belt::around(&[
+            c(0.0, 0.0, 0.5, Part::RoadWheel(0)),
+            c(2.0, 0.0, 0.5, Part::Idler),
+        ])
+        .unwrap();
+        let pins = belt.place(&[0.1, 0.05], 40);
+        for w in pins.windows(2) {
+            let d = (w[1].1[0] - w[0].1[0]).hypot(w[1].1[1] - w[0].1[1]);
+            assert!((d - 0.1).abs() < 1e-9 || (d - 0.05).abs() < 1e-9, "{d}");
+        }
+        // 40 chords totalling 3 m lie on the bottom run and the first arc: arc positions advance.
+        assert!(pins.windows(2).all(|w| w[1].0 > w[0].0));
+    }
+}

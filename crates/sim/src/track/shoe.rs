@@ -1,0 +1,225 @@
+//! The double-pin shoe (pad, optional rubber pad, centre guide) and its end connector, joined by two
+//! revolute impulse pins per pitch; optional rubber-bushing stiffness about each pin as explicit
+//! torques.
+
+use rapier3d_f64::math::{Pose, Rotation};
+use rapier3d_f64::prelude::*;
+use tracksim_scene::Track;
+
+use super::{
+    GROUP_CONNECTOR, GROUP_FLANK, GROUP_GUIDE, GROUP_PAD_IN, GROUP_PAD_OUT, GROUP_TOOTH, TrackSide,
+    groups,
+};
+use crate::world::GROUP_GROUND;
+
+/// One pitch of the loop: a shoe and the connector ahead of it.
+pub(crate) struct Link {
+    pub(crate) shoe: RigidBodyHandle,
+    /// The collider that touches the ground (rubber pad, or the steel pad without one).
+    pub(crate) ground_face: ColliderHandle,
+    /// Every collider of the shoe and the connector (for contact sums).
+    pub(crate) shoe_colliders: Vec<ColliderHandle>,
+    pub(crate) connector_colliders: Vec<ColliderHandle>,
+}
+
+/// A pin: body1's front pin on body2's rear pin.
+pub(crate) struct Pin {
+    pub(crate) body1: RigidBodyHandle,
+    pub(crate) body2: RigidBodyHandle,
+    pub(crate) anchor1: Vector,
+    pub(crate) anchor2: Vector,
+}
+
+/// Rotation of a loop body in hull coordinates from its in-plane direction angle `atan2(t_z, t_x)`
+/// (local x along the track, local z towards the inside of the loop, local y = hull y).
+pub(crate) fn plane_rotation(angle: f64) -> Rotation {
+    Rotation::from_axis_angle(Vector::Y, -angle)
+}
+
+/// The shoe body at `pose` (world).
+pub(crate) fn add_shoe(
+    world: &mut PhysicsWorld,
+    t: &Track,
+    pose: Pose,
+    lin_damping: f64,
+    ang_damping: f64,
+) -> (RigidBodyHandle, ColliderHandle, Vec<ColliderHandle>) {
+    let i = t.shoe_inertia_kg_m2;
+    let body = world.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(pose)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                t.shoe_mass_kg,
+                Vector::new(i.x, i.y, i.z),
+            ))
+            .linear_damping(lin_damping)
+            .angular_damping(ang_damping)
+            .can_sleep(false),
+    );
+    let (hl, hw) = (0.5 * t.pad_length_m, 0.5 * t.width_m);
+    let hp = 0.5 * t.pad_thickness_m;
+    let mut cols = Vec::new();
+    let rubber = t.rubber_pad_thickness_m > 0.0;
+    // Steel pad: its top face is the wheel path; without a rubber pad its bottom meets the ground.
+    let steel_filter = if rubber {
+        groups(GROUP_PAD_IN, super::GROUP_TREAD)
+    } else {
+        groups(
+            GROUP_PAD_IN | GROUP_PAD_OUT,
+            super::GROUP_TREAD | GROUP_GROUND,
+        )
+    };
+    let steel = world.colliders.insert_with_parent(
+        ColliderBuilder::new(SharedShape::cuboid(hl, hw, hp))
+            .density(0.0)
+            .friction(0.0)
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .collision_groups(steel_filter),
+        body,
+        &mut world.bodies,
+    );
+    cols.push(steel);
+    let mut ground_face = steel;
+    if rubber {
+        let hr = 0.5 * t.rubber_pad_thickness_m;
+        let c = world.colliders.insert_with_parent(
+            ColliderBuilder::new(SharedShape::cuboid(hl, hw, hr))
+                .translation(Vector::new(0.0, 0.0, -hp - hr))
+                .density(0.0)
+                .friction(1.0)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .collision_groups(groups(GROUP_PAD_OUT, GROUP_GROUND)),
+            body,
+            &mut world.bodies,
+        );
+        cols.push(c);
+        ground_face = c;
+    }
+    let hg = 0.5 * t.guide_height_m;
+    let guide = world.colliders.insert_with_parent(
+        ColliderBuilder::new(SharedShape::cuboid(
+            0.5 * t.guide_length_m,
+            0.5 * t.guide_width_m,
+            hg,
+        ))
+        .translation(Vector::new(0.0, 0.0, hp + hg))
+        .density(0.0)
+        .friction(0.0)
+        .collision_groups(groups(GROUP_GUIDE, GROUP_FLANK)),
+        body,
+        &mut world.bodies,
+    );
+    cols.push(guide);
+    (body, ground_face, cols)
+}
+
+/// The end connector at `pose` (world): one body carrying both ends, each a ball the sprocket
+/// teeth take.
+pub(crate) fn add_connector(
+    world: &mut PhysicsWorld,
+    t: &Track,
+    pose: Pose,
+    lin_damping: f64,
+    ang_damping: f64,
+) -> (RigidBodyHandle, Vec<ColliderHandle>) {
+    let i = t.connector_inertia_kg_m2;
+    let body = world.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(pose)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                t.connector_mass_kg.max(1e-3),
+                Vector::new(i.x, i.y, i.z),
+            ))
+            .linear_damping(lin_damping)
+            .angular_damping(ang_damping)
+            .can_sleep(false),
+    );
+    let mut cols = Vec::new();
+    for s in [-1.0, 1.0] {
+        cols.push(
+            world.colliders.insert_with_parent(
+                ColliderBuilder::new(SharedShape::ball(t.connector_radius_m))
+                    .translation(Vector::new(0.0, s * t.connector_y_m, 0.0))
+                    .density(0.0)
+                    .friction(0.0)
+                    .friction_combine_rule(CoefficientCombineRule::Min)
+                    .collision_groups(groups(GROUP_CONNECTOR, GROUP_TOOTH)),
+                body,
+                &mut world.bodies,
+            ),
+        );
+    }
+    (body, cols)
+}
+
+/// A pin: a revolute impulse joint about the local y axes.
+pub(crate) fn add_pin(
+    world: &mut PhysicsWorld,
+    body1: RigidBodyHandle,
+    anchor1: Vector,
+    body2: RigidBodyHandle,
+    anchor2: Vector,
+) -> Pin {
+    world.impulse_joints.insert(
+        body1,
+        body2,
+        RevoluteJointBuilder::new(Vector::Y)
+            .local_anchor1(anchor1)
+            .local_anchor2(anchor2)
+            .contacts_enabled(false),
+        true,
+    );
+    Pin {
+        body1,
+        body2,
+        anchor1,
+        anchor2,
+    }
+}
+
+/// In-plane direction angle of a body's x axis relative to the hull, rad.
+pub(crate) fn plane_angle(
+    world: &PhysicsWorld,
+    hull: RigidBodyHandle,
+    body: RigidBodyHandle,
+) -> f64 {
+    let hr = *world.bodies[hull].rotation();
+    let x = hr.inverse() * (*world.bodies[body].rotation() * Vector::X);
+    x.z.atan2(x.x)
+}
+
+/// Rubber bushings: a torque `k·(bend)` about each pin that straightens the pair (rest: a straight
+/// track), applied on both bodies (reset every step).
+pub(crate) fn apply_bushings(side: &mut TrackSide, world: &mut PhysicsWorld) {
+    let Some(k) = side.track.bushing_stiffness_nm_per_rad else {
+        return;
+    };
+    let hull = side.sprocket.hull;
+    let yw = *world.bodies[hull].rotation() * Vector::Y;
+    let n = side.chain.len();
+    for t in side.bushing_torque.iter_mut() {
+        *t = 0.0;
+    }
+    let angles: Vec<f64> = side
+        .chain
+        .iter()
+        .map(|b| plane_angle(world, hull, *b))
+        .collect();
+    for j in 0..n {
+        let j2 = (j + 1) % n;
+        let mut bend = angles[j2] - angles[j];
+        bend =
+            (bend + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        // A positive torque about +y lowers the in-plane angle.
+        let t = k * bend;
+        side.bushing_torque[j2] += t;
+        side.bushing_torque[j] -= t;
+    }
+    for (j, b) in side.chain.iter().enumerate() {
+        let body = &mut world.bodies[*b];
+        body.reset_torques(false);
+        body.add_torque(yw * side.bushing_torque[j], false);
+    }
+}

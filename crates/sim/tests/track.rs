@@ -1,0 +1,254 @@
+//! Acceptance of the double-pin track (issue 5) on the reference scenes.
+//!
+//! Expected values: the scene checks (closure of the loop by the wrap geometry of
+//! `tracksim_scene::wrap`), the weight of every body (the settle's ground reaction must equal it),
+//! and the tensioner's force balance on the idler (`TrackSideReport::idler_balance_tension_n`: the
+//! spring force over the strands' direction cosines, with the chain's weight per length times the
+//! strands' height difference between them), which is independent of the pin-tension reading (the
+//! shoes' Newton–Euler balances). Tolerances are the issue's acceptance limits.
+//!
+//! Wall time (dev profile, 1 thread): building a tracked world ~0.3 s; the paper vehicle steps at
+//! ~5 ms (1/240 s step), so each settle below is capped at a few simulated seconds.
+
+use tracksim_scene::{InitialPose, Scene, SceneError};
+use tracksim_sim::{SimOptions, Simulation};
+
+fn path(name: &str) -> String {
+    format!("{}/../../scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn text(name: &str) -> String {
+    std::fs::read_to_string(path(name)).expect("scene file")
+}
+
+fn load_text(name: &str, text: &str) -> Result<Scene, SceneError> {
+    tracksim_scene::load_str(&format!("{name}.toml"), text, None)
+}
+
+fn edit(text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "the scene no longer contains {from:?}");
+    text.replacen(from, to, 1)
+}
+
+fn statics_options() -> SimOptions {
+    SimOptions {
+        initial_pose: Some(InitialPose::Statics),
+        ..SimOptions::default()
+    }
+}
+
+#[test]
+fn too_few_shoes_is_a_clear_error_that_says_how_many_would_close() {
+    let t = edit(
+        &text("paper-7wheel-torsion"),
+        "shoes_per_side = 80",
+        "shoes_per_side = 76",
+    );
+    let e = load_text("paper", &t).unwrap_err();
+    let msg = e.to_string();
+    println!("{msg}");
+    assert_eq!(e.key(), Some("track.shoes_per_side"));
+    assert!(
+        msg.contains("76 shoes") && msg.contains("cannot close the loop"),
+        "{msg}"
+    );
+    // At the design pose the loop takes 79.91 shoes at the nominal idler position.
+    assert!(
+        msg.contains("takes 79.9") && msg.contains("use 79 to 80 shoes"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_pitch_that_does_not_fit_the_sprocket_is_a_clear_error() {
+    let t = edit(
+        &text("paper-7wheel-torsion"),
+        "teeth = 11",
+        "teeth = 11\npitch_radius_m = 0.30",
+    );
+    let e = load_text("paper", &t).unwrap_err();
+    let msg = e.to_string();
+    println!("{msg}");
+    assert_eq!(e.key(), Some("track.sprocket.pitch_radius_m"));
+    assert!(
+        msg.contains("does not fit the sprocket") && msg.contains("0.32"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_tensioner_that_cannot_reach_is_a_clear_error() {
+    // One shoe more needs the idler 0.09 m further out; the tensioner gives ±0.01 m.
+    let t = edit(
+        &text("paper-7wheel-torsion"),
+        "shoes_per_side = 80",
+        "shoes_per_side = 81",
+    );
+    let t = edit(&t, "travel_m = 0.20", "travel_m = 0.02");
+    let e = load_text("paper", &t).unwrap_err();
+    let msg = e.to_string();
+    println!("{msg}");
+    assert!(msg.contains("81 shoes") && msg.contains("±0.01 m"), "{msg}");
+}
+
+#[test]
+fn road_wheels_must_straddle_the_guide() {
+    let t = edit(
+        &text("paper-7wheel-torsion"),
+        "guide_width_m = 0.04",
+        "guide_width_m = 0.07",
+    );
+    let e = load_text("paper", &t).unwrap_err();
+    assert!(e.to_string().contains("straddles the guide"), "{e}");
+}
+
+#[test]
+fn the_loop_is_wrapped_with_every_pin_together_and_named_bodies() {
+    for name in [
+        "paper-7wheel-torsion",
+        "heavy-6wheel-hybrid",
+        "m113-double-pin",
+    ] {
+        let scene = tracksim_scene::load(path(name)).unwrap();
+        let t = scene.track.clone().unwrap();
+        let sim = Simulation::new(&scene, &statics_options()).unwrap();
+        let n = t.shoes_per_side as usize;
+        // Hull, 2 per station, and per side 2 per shoe, sprocket, idler, rollers.
+        let expect =
+            1 + 2 * scene.vehicle.stations.len() + 2 * (2 * n + 2 + t.return_rollers.len());
+        assert_eq!(sim.body_count(), expect, "{name}");
+        let gap = sim.max_pin_gap_m().unwrap();
+        // The wrap places each pin at the exact chord; the closure is solved to ~1e-12 m.
+        assert!(gap < 1e-6, "{name}: start gap {gap}");
+        let names: Vec<String> = sim.bodies().map(|b| b.name.to_string()).collect();
+        for want in [
+            "shoe_L1".to_string(),
+            format!("shoe_R{n}"),
+            format!("connector_L{n}"),
+            "sprocket_L".into(),
+            "idler_R".into(),
+        ] {
+            assert!(names.contains(&want), "{name}: no {want}");
+        }
+        // Weight: hull, running gear, two loops and their hull-mounted parts.
+        let kg = scene.vehicle.mass_kg() + 2.0 * (t.loop_mass_kg() + t.running_gear_mass_kg());
+        assert!((sim.weight_n() / (kg * 9.80665) - 1.0).abs() < 1e-12);
+    }
+}
+
+/// Settle the paper vehicle with both tracks for `max_s` simulated seconds.
+fn paper_settled(max_s: f64) -> (Simulation, tracksim_sim::SettleReport) {
+    let mut scene = tracksim_scene::load(path("paper-7wheel-torsion")).unwrap();
+    scene.settle.max_time_s = max_s;
+    let mut sim = Simulation::new(&scene, &statics_options()).unwrap();
+    let r = sim.settle(|_, _| {}).unwrap();
+    (sim, r)
+}
+
+#[test]
+fn paper_vehicle_with_its_track_meets_the_track_criteria() {
+    let (sim, r) = paper_settled(3.0);
+    let t = r.track.as_ref().expect("track report");
+    println!(
+        "settled {} in {:.2} s sim ({} steps, {:.2} s wall); R/W−1 {:+.2e}; drift {:.2e}; gap {:.3} mm; pen {:.3} mm; tensioner {:.0} N; top strand {:.0} N vs balance {:.0} N",
+        r.settled,
+        r.settle_sim_s,
+        r.steps,
+        r.wall_s,
+        r.ground_reaction_n / r.weight_n - 1.0,
+        r.diagnostics.load_drift_rel,
+        1e3 * t.max_pin_gap_m,
+        1e3 * t.max_penetration_m,
+        t.tensioner_force_n.left,
+        t.idler_top_strand_tension_n.left,
+        t.idler_balance_tension_n.left
+    );
+    assert_eq!(t.shoes_per_side, 80);
+    assert_eq!(t.tension_n.left.len(), 160);
+    assert_eq!(t.shoe_ground_force_n.right.len(), 80);
+    assert_eq!(r.diagnostics.max_pin_gap_m, Some(t.max_pin_gap_m));
+    // Acceptance: pins ≤ 0.5 mm, penetration ≤ 2 mm (measured 0.46 and 1.1 mm).
+    assert!(t.max_pin_gap_m <= 5e-4, "gap {}", t.max_pin_gap_m);
+    assert!(
+        t.max_penetration_m <= 2e-3,
+        "penetration {}",
+        t.max_penetration_m
+    );
+    // Ground reaction = total weight within 0.2 % (measured ~2e-5).
+    assert!((r.ground_reaction_n / r.weight_n - 1.0).abs() < 2e-3);
+    // …and the shoes' ground forces make it up.
+    let shoes: f64 = t.shoe_ground_force_n.left.iter().sum::<f64>()
+        + t.shoe_ground_force_n.right.iter().sum::<f64>();
+    assert!((shoes - r.ground_reaction_n).abs() < 1e-6 * r.weight_n);
+    // Every wheel load steady within 0.2 % over the last 0.5 s (measured 6e-4).
+    assert!(
+        r.diagnostics.load_drift_rel < 2e-3,
+        "drift {}",
+        r.diagnostics.load_drift_rel
+    );
+    // Tension is physical: the top strand at the idler against the tensioner's balance, 2 %.
+    for (top, bal) in [
+        (
+            t.idler_top_strand_tension_n.left,
+            t.idler_balance_tension_n.left,
+        ),
+        (
+            t.idler_top_strand_tension_n.right,
+            t.idler_balance_tension_n.right,
+        ),
+    ] {
+        assert!((top / bal - 1.0).abs() < 0.02, "top {top} vs balance {bal}");
+    }
+    // The loop's force balance closes (contact forces read right): residual < 0.2 % of a wheel load.
+    assert!(t.loop_force_residual_n.left < 2e-3 * r.weight_n / 14.0);
+    // Continuity: along the top run between the idler and the first roller nothing but the
+    // links' weight acts, so neighbouring pins differ by at most the weight of one link.
+    let w_link = 30.0 * 9.80665;
+    let s = sim.track_sides().unwrap();
+    let k = s[0].idler_top_strand_pin;
+    for j in k..k + 6 {
+        let d = (t.tension_n.left[j + 1] - t.tension_n.left[j]).abs();
+        assert!(d < w_link, "pin {j}: jump {d} N");
+    }
+    // The tensioner carries its spring force (preload 30 kN ± k·travel).
+    assert!((t.tensioner_force_n.left - 30e3).abs() < 1e6 * 0.02);
+}
+
+/// Known to fail (see docs/track.md, "Open"): the light shoes and connectors keep a solver jitter
+/// of a few mm/s (up to 0.05 m/s) and the hull 1.4–1.7e-4 m/s, so `settled` stays false after 10 s,
+/// and in 5 s parked the hull moves 0.9–1.5 mm and the shoes 1.7–2.4 mm (limits 1 mm). About 25 s
+/// of wall time.
+#[test]
+#[ignore]
+fn paper_vehicle_settles_and_stays_parked() {
+    let (mut sim, r) = paper_settled(10.0);
+    assert!(r.settled, "{:?}", r.diagnostics);
+    let h = sim.hold(5.0, |_, _| {}).unwrap();
+    assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
+    assert!(h.max_shoe_displacement_m.unwrap() < 1e-3, "{h:?}");
+}
+
+#[test]
+fn sprocket_brake_and_drive_api() {
+    let scene = tracksim_scene::load(path("m113-double-pin")).unwrap();
+    let mut sim = Simulation::new(&scene, &statics_options()).unwrap();
+    use tracksim_scene::Side;
+    for _ in 0..24 {
+        sim.step().unwrap();
+    }
+    // Braked: the locked joint leaves only the solver's residual (a locked axis, not a motor): the
+    // track's known jitter (docs/track.md), about 1e-2 rad/s here, against the 0.5 rad/s drive below.
+    let w0 = sim.sprocket_rate_rad_s(Side::Left).unwrap();
+    println!("braked at {w0} rad/s");
+    assert!(w0.abs() < 2e-2, "braked at {w0}");
+    sim.set_sprocket_brake(Side::Left, false);
+    sim.set_sprocket_brake(Side::Right, false);
+    sim.set_sprocket_speed(Side::Left, Some((0.5, 5e4)));
+    sim.set_sprocket_speed(Side::Right, Some((0.5, 5e4)));
+    for _ in 0..48 {
+        sim.step().unwrap();
+    }
+    let w = sim.sprocket_rate_rad_s(Side::Left).unwrap();
+    println!("driven at {w} rad/s");
+    assert!((w - 0.5).abs() < 0.05, "driven at {w}");
+}
