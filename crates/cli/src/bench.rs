@@ -23,9 +23,12 @@ pub struct BenchArgs {
     /// Thread counts to measure.
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub threads: Vec<u32>,
-    /// Settle without the scenes' tracks.
-    #[arg(long)]
+    /// Settle without the scenes' tracks (the default for now).
+    #[arg(long, conflicts_with = "track")]
     pub no_track: bool,
+    /// Simulate the scenes' tracks too (experimental: the track does not settle yet).
+    #[arg(long)]
+    pub track: bool,
     /// One JSON object on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -77,13 +80,8 @@ pub fn bench(a: BenchArgs) -> Result<()> {
     let mut runs = Vec::new();
     for path in &a.scenes {
         let mut scene = scenes::load(Some(path))?;
-        if a.no_track {
+        if !a.track {
             scene.track = None;
-        } else if scene.track.is_some() {
-            bail!(
-                "{}: this scene has a track, and the track model is not built yet: bench it with --no-track",
-                scene.source.path
-            );
         }
         for &threads in &a.threads {
             let options = SimOptions {

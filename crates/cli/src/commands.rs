@@ -36,7 +36,7 @@ pub struct SettleArgs {
 }
 
 /// Options of every simulation command.
-#[derive(Args, Debug, Clone, Copy)]
+#[derive(Args, Debug, Clone)]
 pub struct SimArgs {
     /// Solver threads (default: the scene's `solver.threads`).
     #[arg(long)]
@@ -44,9 +44,15 @@ pub struct SimArgs {
     /// Start from the analytic equilibrium instead of the scene's start pose.
     #[arg(long)]
     pub from_statics: bool,
-    /// Settle the vehicle without its track (the scene's track section is ignored).
-    #[arg(long)]
+    /// Settle the vehicle on its road wheels, without its track (the default for now).
+    #[arg(long, conflicts_with = "track")]
     pub no_track: bool,
+    /// Simulate the scene's track too (experimental: it does not reach the settle criteria yet).
+    #[arg(long)]
+    pub track: bool,
+    /// Record the run to this MCAP file (overrides the scene's outputs.mcap).
+    #[arg(long, value_name = "OUT.mcap")]
+    pub mcap: Option<PathBuf>,
 }
 
 impl SimArgs {
@@ -54,13 +60,33 @@ impl SimArgs {
         if self.threads == Some(0) {
             bail!("--threads: must be at least 1");
         }
+        simulate::catch_ctrl_c();
         Ok(RunChoices {
             threads: self.threads,
             from_statics: self.from_statics,
-            no_track: self.no_track,
+            track: self.track,
             quiet,
+            mcap: self.mcap.clone(),
         })
     }
+}
+
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    /// A recording made by `run` or `settle --mcap`.
+    pub recording: PathBuf,
+    /// Folder for the plots and the Markdown summary (created if needed).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn report(a: ReportArgs) -> Result<()> {
+    let summary = tracksim_report::report(&a.recording, &a.out)?;
+    for p in &summary.pictures {
+        println!("wrote {}", p.display());
+    }
+    println!("wrote {}", summary.markdown.display());
+    Ok(())
 }
 
 #[derive(Args, Debug)]
@@ -129,6 +155,12 @@ pub fn run(a: RunArgs) -> Result<()> {
         if a.json {
             bail!(
                 "--json takes a single scene, not the folder {}",
+                dir.display()
+            );
+        }
+        if a.sim.mcap.is_some() {
+            bail!(
+                "--mcap takes a single scene, not the folder {}",
                 dir.display()
             );
         }

@@ -34,6 +34,8 @@ enum Command {
     Check(commands::CheckArgs),
     /// Analytic static equilibrium: arm angles, wheel loads, hull pose.
     Statics(commands::StaticsArgs),
+    /// Plots and a Markdown summary from a recording.
+    Report(commands::ReportArgs),
     /// Find the torsion-bar free angles that hold the hull level at a clearance.
     Design(commands::DesignArgs),
     /// The bevameter: a plate pressed into soil and unloaded; pressure against sinkage.
@@ -55,6 +57,7 @@ pub fn main() -> ExitCode {
         Command::Design(a) => commands::design(a),
         Command::Stiffness(a) => commands::stiffness(a),
         Command::Bench(a) => bench::bench(a),
+        Command::Report(a) => commands::report(a),
         Command::PlateTest(a) => plate_test::plate_test(a),
     };
     match result {

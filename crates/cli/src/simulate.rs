@@ -1,7 +1,7 @@
 //! `settle` and `run`: a scene settled in the multibody simulation, against its analytic statics and
 //! its own expectations.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use serde::Serialize;
 use tracksim_scene::{InitialPose, Scene};
 use tracksim_sim::{Diagnostics, HullPoseReport, SettleReport, SimOptions, Simulation};
@@ -12,16 +12,30 @@ use crate::output::{Table, pct};
 use crate::progress::Progress;
 
 /// How to run a scene, from the command line.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct RunChoices {
     /// Worker threads (None: the scene's).
     pub threads: Option<u32>,
     /// Start from the analytic equilibrium.
     pub from_statics: bool,
-    /// Settle without the scene's track.
-    pub no_track: bool,
+    /// Simulate the scene's track (it does not settle to its criteria yet: opt in).
+    pub track: bool,
     /// No progress output.
     pub quiet: bool,
+    /// Record the run to this MCAP file (else the scene's `outputs.mcap`, if any).
+    pub mcap: Option<std::path::PathBuf>,
+}
+
+/// Set by Ctrl-C: the run stops at the next step and finishes what it writes.
+pub static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Route Ctrl-C to [`INTERRUPTED`] (once per process).
+pub fn catch_ctrl_c() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // If a handler cannot be installed the default (immediate exit) stays: no worse than before.
+        let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
+    });
 }
 
 /// A settled scene, with its analytic statics and its expectations checked.
@@ -41,14 +55,21 @@ impl SimRun {
     }
 }
 
-/// Settle one scene.
+/// Settle one scene, recording it when asked.
 pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
-    if scene.track.is_some() && !choices.no_track {
-        bail!(
-            "{}: this scene has a track, and the track model is not built yet: run it with --no-track to settle the vehicle on its road wheels",
-            scene.source.path
-        );
+    let mut scene = scene.clone();
+    if scene.track.is_some() && !choices.track {
+        // The track model builds and holds its pins, but does not reach the settle criteria yet
+        // (docs/track.md): it is opt-in until it does.
+        if !choices.quiet {
+            eprintln!(
+                "{}: settling without the scene's track (pass --track to simulate it; see docs/track.md)",
+                scene.source.path
+            );
+        }
+        scene.track = None;
     }
+    let scene = &scene;
     let options = SimOptions {
         initial_pose: choices.from_statics.then_some(InitialPose::Statics),
         threads: choices.threads,
@@ -56,18 +77,73 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
     };
     let mut sim = Simulation::new(scene, &options)
         .with_context(|| format!("{}: building the simulation", scene.source.path))?;
+    let mcap = choices
+        .mcap
+        .clone()
+        .or_else(|| scene.outputs.mcap.as_ref().map(std::path::PathBuf::from));
+    let mut recorder = match &mcap {
+        Some(path) => {
+            let options = tracksim_record::RecorderOptions::from_scene(scene);
+            let mut r =
+                tracksim_record::Recorder::create(path, scene, options).with_context(|| {
+                    format!("{}: recording to {}", scene.source.path, path.display())
+                })?;
+            r.record(&sim)?;
+            Some(r)
+        }
+        None => None,
+    };
     let mut progress = Progress::new(&scene.name, choices.quiet);
-    let report = sim
-        .settle(|t, fraction| progress.update(t, fraction))
-        .with_context(|| format!("{}: settling", scene.source.path))?;
+    let mut record_error = None;
+    let result = sim.settle_observed(|sim, t, fraction| {
+        progress.update(t, fraction);
+        if let Some(r) = recorder.as_mut()
+            && let Err(e) = r.record(sim)
+        {
+            record_error = Some(e);
+            return false;
+        }
+        !INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+    });
     progress.finish();
+    if let Some(e) = record_error {
+        return Err(anyhow::Error::from(e).context(format!("{}: recording", scene.source.path)));
+    }
+    let report = match result {
+        Ok(report) => report,
+        Err(e) => {
+            let interrupted = matches!(e, tracksim_sim::SimError::Interrupted { .. });
+            if let Some(mut r) = recorder {
+                r.record_now(&sim)?;
+                let status = if interrupted {
+                    tracksim_record::RunStatus::Interrupted
+                } else {
+                    tracksim_record::RunStatus::Failed(e.to_string())
+                };
+                let path = r.finish_with(status, &serde_json::Value::Null)?;
+                eprintln!(
+                    "wrote {} (what was simulated until the run stopped)",
+                    path.display()
+                );
+            }
+            return Err(anyhow::Error::from(e).context(format!("{}: settling", scene.source.path)));
+        }
+    };
     let statics = tracksim_statics::solve(&scene.vehicle).ok();
     let verdicts = expect::evaluate(scene, &report, statics.as_ref());
-    Ok(SimRun {
+    let run = SimRun {
         report,
         statics,
         verdicts,
-    })
+    };
+    if let Some(mut r) = recorder {
+        r.record_now(&sim)?;
+        let path = r.finish(&settle_json(scene, &run))?;
+        if !choices.quiet {
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    Ok(run)
 }
 
 /// `settle --json`: a contract read by other tools. Keys may be added, never removed.
@@ -90,6 +166,8 @@ pub struct SettleJson {
     analytic_hull: Option<AnalyticHullJson>,
     stations: Vec<SettleStationJson>,
     diagnostics: Diagnostics,
+    /// The track's own results (null without a track).
+    track: Option<tracksim_sim::TrackReport>,
     expectations: Vec<Verdict>,
 }
 
@@ -156,6 +234,7 @@ pub fn settle_json(scene: &Scene, run: &SimRun) -> SettleJson {
             })
             .collect(),
         diagnostics: r.diagnostics.clone(),
+        track: r.track.clone(),
         expectations: run.verdicts.clone(),
     }
 }

@@ -1,0 +1,33 @@
+//! Recording tracksim runs to MCAP, for replay in Foxglove and any MCAP reader.
+//!
+//! One [`Recorder`] writes one file, through the `foxglove` SDK's MCAP writer on a context of its
+//! own (not the SDK's global one, so that several recordings can be written at once, e.g. by the
+//! tests or a sweep), with zstd chunks. Topics:
+//!
+//! | topic | encoding / schema | when |
+//! |---|---|---|
+//! | `/scene` | protobuf `foxglove.SceneUpdate` | once, at the first record: one entity per body, `frame_locked`, in the frame named after the body; a ground plate in `world` |
+//! | `/tf` | protobuf `foxglove.FrameTransforms` | at [`RecorderOptions::rate_hz`]: `world` → `hull` → `arm_L1` → `wheel_L1`, … |
+//! | `/stations` | JSON, `tracksim.Stations` | every step: per station `load_n`, `beta_deg`, `spring_torque_nm`, … |
+//! | `/hull` | JSON, `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
+//! | `/ground` | JSON, `tracksim.Ground` | every step: `ground_reaction_n`, `weight_n`, `reaction_error_rel` |
+//! | `/result` | JSON, `tracksim.Result` | once, at the end: `status` and the run's summary |
+//!
+//! Log times are the simulated time in ns (never decreasing). Metadata records: `scene` (the scene
+//! file's path and text), `solver` (solver settings), `tracksim` (version, status, rates, counts)
+//! and `result` (status and summary JSON). The file is written to a temporary name beside its path
+//! and renamed there by [`Recorder::finish`] / [`Recorder::finish_interrupted`]; a recorder
+//! dropped unfinished removes its temporary file. See `docs/recording.md`.
+
+#![warn(missing_docs)]
+
+mod error;
+pub mod geometry;
+pub mod messages;
+mod recorder;
+
+pub use error::RecordError;
+pub use recorder::{
+    METADATA_RESULT, METADATA_SCENE, METADATA_SOLVER, METADATA_TRACKSIM, Recorder, RecorderOptions,
+    RunStatus, TRACKSIM_VERSION,
+};

@@ -1,0 +1,270 @@
+//! The plot series: JSON messages (with a JSON schema each) that the Foxglove Plot panel addresses by
+//! message path, e.g. `/stations.stations[0].load_n`, `/stations.stations[:]{label=="L3"}.load_n`,
+//! `/hull.pitch_deg`, `/ground.ground_reaction_n`.
+//!
+//! Every field name carries its unit. The structs are `Serialize` for the recorder and
+//! `Deserialize` for readers (the report, tests).
+//!
+//! Adding a topic (track, soil, …): a struct here deriving both, a topic name and a JSON schema
+//! ([`Series`]), then one `JsonChannel` in the recorder that logs it.
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+use tracksim_sim::Simulation;
+
+/// Topic of the per-station series ([`StationsMsg`]).
+pub const TOPIC_STATIONS: &str = "/stations";
+/// Topic of the hull series ([`HullMsg`]).
+pub const TOPIC_HULL: &str = "/hull";
+/// Topic of the ground-reaction series ([`GroundMsg`]).
+pub const TOPIC_GROUND: &str = "/ground";
+/// Topic of the run result, one message at the end ([`ResultMsg`]).
+pub const TOPIC_RESULT: &str = "/result";
+/// Topic of the bodies' geometry (`foxglove.SceneUpdate`), one message at the first record.
+pub const TOPIC_SCENE: &str = "/scene";
+/// Topic of the bodies' poses (`foxglove.FrameTransforms`), at the 3D rate.
+pub const TOPIC_TF: &str = "/tf";
+
+/// A series message type: its topic, schema name and JSON schema.
+pub trait Series: Serialize {
+    /// MCAP topic.
+    const TOPIC: &'static str;
+    /// Schema name (`tracksim.Stations`, …).
+    const SCHEMA_NAME: &'static str;
+    /// The JSON schema of the message.
+    fn json_schema() -> Value;
+}
+
+/// One station's sensors at one time.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StationSample {
+    /// `L3`.
+    pub label: String,
+    /// `left` or `right`.
+    pub side: String,
+    /// 1 at the front.
+    pub index: u32,
+    /// Wheel vertical load (world z), N.
+    pub load_n: f64,
+    /// Arm angle from the hull's horizontal, degrees.
+    pub beta_deg: f64,
+    /// Elastic torque of the spring unit, N·m.
+    pub spring_torque_nm: f64,
+    /// Unit damping plus damper torque (the settling aid not included), N·m.
+    pub damping_torque_nm: f64,
+    /// `bump`, `rebound` or `` (empty: off its stops).
+    pub on_stop: String,
+}
+
+/// Every station, on [`TOPIC_STATIONS`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StationsMsg {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// In the scene's order: left from the front, then right.
+    pub stations: Vec<StationSample>,
+}
+
+/// The hull, on [`TOPIC_HULL`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HullMsg {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// World z of the hull origin (the belly centre), m.
+    pub clearance_m: f64,
+    /// World z of the centre of gravity, m.
+    pub height_m: f64,
+    /// Pitch, degrees, positive nose down.
+    pub pitch_deg: f64,
+    /// Roll, degrees, positive right side down.
+    pub roll_deg: f64,
+    /// Speed of the centre of gravity, m/s.
+    pub speed_mps: f64,
+    /// Angular speed, rad/s.
+    pub angular_speed_rad_s: f64,
+    /// World x of the centre of gravity, m.
+    pub cg_x_m: f64,
+    /// World y of the centre of gravity, m.
+    pub cg_y_m: f64,
+}
+
+/// Ground reaction against weight, on [`TOPIC_GROUND`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GroundMsg {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Sum of the vertical contact forces on the vehicle, N.
+    pub ground_reaction_n: f64,
+    /// Weight of the vehicle, N.
+    pub weight_n: f64,
+    /// `ground_reaction_n / weight_n − 1`.
+    pub reaction_error_rel: f64,
+}
+
+/// The end of a run, on [`TOPIC_RESULT`] (also in the `result` metadata record).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ResultMsg {
+    /// Simulated time at the end, s.
+    pub time_s: f64,
+    /// `complete`, `interrupted` or `failed`.
+    pub status: String,
+    /// Why a run did not complete (empty when complete).
+    pub reason: String,
+    /// The caller's summary (a `SettleReport`, the `settle --json` object, …; null if none).
+    pub summary: Value,
+}
+
+fn number(description: &str) -> Value {
+    json!({"type": "number", "description": description})
+}
+
+impl Series for StationsMsg {
+    const TOPIC: &'static str = TOPIC_STATIONS;
+    const SCHEMA_NAME: &'static str = "tracksim.Stations";
+    fn json_schema() -> Value {
+        json!({
+            "$schema": "https://json-schema.org/draft/2020-12/schema",
+            "title": Self::SCHEMA_NAME,
+            "type": "object",
+            "properties": {
+                "time_s": number("simulated time, s"),
+                "stations": {
+                    "type": "array",
+                    "items": {
+                        "type": "object",
+                        "properties": {
+                            "label": {"type": "string", "description": "L1 … Rn"},
+                            "side": {"type": "string", "enum": ["left", "right"]},
+                            "index": {"type": "integer", "description": "1 at the front"},
+                            "load_n": number("wheel vertical load, N"),
+                            "beta_deg": number("arm angle below the hull's horizontal, degrees"),
+                            "spring_torque_nm": number("elastic torque of the spring unit, N m"),
+                            "damping_torque_nm": number("damping torque, N m"),
+                            "on_stop": {"type": "string", "enum": ["", "bump", "rebound"]}
+                        },
+                        "required": ["label", "side", "index", "load_n", "beta_deg",
+                                     "spring_torque_nm", "damping_torque_nm", "on_stop"]
+                    }
+                }
+            },
+            "required": ["time_s", "stations"]
+        })
+    }
+}
+
+impl Series for HullMsg {
+    const TOPIC: &'static str = TOPIC_HULL;
+    const SCHEMA_NAME: &'static str = "tracksim.Hull";
+    fn json_schema() -> Value {
+        json!({
+            "$schema": "https://json-schema.org/draft/2020-12/schema",
+            "title": Self::SCHEMA_NAME,
+            "type": "object",
+            "properties": {
+                "time_s": number("simulated time, s"),
+                "clearance_m": number("world z of the hull origin (belly centre), m"),
+                "height_m": number("world z of the centre of gravity, m"),
+                "pitch_deg": number("pitch, degrees, positive nose down"),
+                "roll_deg": number("roll, degrees, positive right side down"),
+                "speed_mps": number("speed of the centre of gravity, m/s"),
+                "angular_speed_rad_s": number("angular speed, rad/s"),
+                "cg_x_m": number("world x of the centre of gravity, m"),
+                "cg_y_m": number("world y of the centre of gravity, m")
+            },
+            "required": ["time_s", "clearance_m", "height_m", "pitch_deg", "roll_deg",
+                         "speed_mps", "angular_speed_rad_s", "cg_x_m", "cg_y_m"]
+        })
+    }
+}
+
+impl Series for GroundMsg {
+    const TOPIC: &'static str = TOPIC_GROUND;
+    const SCHEMA_NAME: &'static str = "tracksim.Ground";
+    fn json_schema() -> Value {
+        json!({
+            "$schema": "https://json-schema.org/draft/2020-12/schema",
+            "title": Self::SCHEMA_NAME,
+            "type": "object",
+            "properties": {
+                "time_s": number("simulated time, s"),
+                "ground_reaction_n": number("sum of the vertical contact forces, N"),
+                "weight_n": number("weight of the vehicle, N"),
+                "reaction_error_rel": number("ground_reaction_n / weight_n - 1")
+            },
+            "required": ["time_s", "ground_reaction_n", "weight_n", "reaction_error_rel"]
+        })
+    }
+}
+
+impl Series for ResultMsg {
+    const TOPIC: &'static str = TOPIC_RESULT;
+    const SCHEMA_NAME: &'static str = "tracksim.Result";
+    fn json_schema() -> Value {
+        json!({
+            "$schema": "https://json-schema.org/draft/2020-12/schema",
+            "title": Self::SCHEMA_NAME,
+            "type": "object",
+            "properties": {
+                "time_s": number("simulated time at the end, s"),
+                "status": {"type": "string", "enum": ["complete", "interrupted", "failed"]},
+                "reason": {"type": "string"},
+                "summary": {"description": "the run's summary (settle report), or null"}
+            },
+            "required": ["time_s", "status", "reason", "summary"]
+        })
+    }
+}
+
+impl StationsMsg {
+    /// The stations of `sim` now.
+    pub fn from_sim(sim: &Simulation) -> StationsMsg {
+        StationsMsg {
+            time_s: sim.time_s(),
+            stations: sim
+                .station_states()
+                .into_iter()
+                .map(|s| StationSample {
+                    label: s.label,
+                    side: s.side.to_string(),
+                    index: s.index as u32,
+                    load_n: s.load_n,
+                    beta_deg: s.beta_rad.to_degrees(),
+                    spring_torque_nm: s.spring_torque_nm,
+                    damping_torque_nm: s.damping_torque_nm,
+                    on_stop: s.on_stop.unwrap_or("").to_string(),
+                })
+                .collect(),
+        }
+    }
+}
+
+impl HullMsg {
+    /// The hull of `sim` now.
+    pub fn from_sim(sim: &Simulation) -> HullMsg {
+        let h = sim.hull_state();
+        HullMsg {
+            time_s: sim.time_s(),
+            clearance_m: h.clearance_m,
+            height_m: h.heave_m,
+            pitch_deg: h.pitch_deg,
+            roll_deg: h.roll_deg,
+            speed_mps: h.speed_mps,
+            angular_speed_rad_s: h.angular_speed_rad_s,
+            cg_x_m: h.cg_m[0],
+            cg_y_m: h.cg_m[1],
+        }
+    }
+}
+
+impl GroundMsg {
+    /// The ground reaction of `sim` now.
+    pub fn from_sim(sim: &Simulation) -> GroundMsg {
+        let (r, w) = (sim.ground_reaction_n(), sim.weight_n());
+        GroundMsg {
+            time_s: sim.time_s(),
+            ground_reaction_n: r,
+            weight_n: w,
+            reaction_error_rel: r / w - 1.0,
+        }
+    }
+}

@@ -1,0 +1,612 @@
+//! The recorder: one MCAP file per run, written to a temporary name and renamed when finished.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::marker::PhantomData;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use foxglove::messages::{FrameTransforms, SceneUpdate};
+use foxglove::{Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, RawChannel};
+use nalgebra::Isometry3;
+use serde::Serialize;
+use tracksim_scene::{InitialPose, Scene};
+use tracksim_sim::Simulation;
+
+use crate::RecordError;
+use crate::geometry;
+use crate::messages::{GroundMsg, HullMsg, ResultMsg, Series, StationsMsg, TOPIC_SCENE, TOPIC_TF};
+
+/// Metadata record with the scene file (`path`, `text`).
+pub const METADATA_SCENE: &str = "scene";
+/// Metadata record with the solver settings, as simulated.
+pub const METADATA_SOLVER: &str = "solver";
+/// Metadata record about the recording (`tracksim_version`, `status`, `end_time_s`, rates, counts).
+pub const METADATA_TRACKSIM: &str = "tracksim";
+/// Metadata record with the run's end: `status`, `reason`, `summary_json`.
+pub const METADATA_RESULT: &str = "result";
+
+/// The version of tracksim that wrote a recording.
+pub const TRACKSIM_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// How a recording samples a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecorderOptions {
+    /// Rate of 3D frames (`/tf`), Hz, independent of the physics step: a frame is written at the
+    /// first `record` call and then whenever another `1/rate_hz` of simulated time has passed.
+    pub rate_hz: f64,
+    /// Rate of the plot series (`/stations`, `/hull`, `/ground`), Hz; `None`: every `record` call
+    /// (every physics step: 120 Hz for the shipped scenes, about 0.12 MB per simulated second for
+    /// 14 stations after compression).
+    pub series_rate_hz: Option<f64>,
+    /// zstd chunk size, bytes (MCAP's default: 768 KiB).
+    pub chunk_size_bytes: u64,
+    /// zstd level (1 = fastest … 19; 0 = zstd's default, 3). Default 1: measured as small as 3 on
+    /// these recordings (1.17 vs 1.14 MB for 10 s) and cheaper. Compression runs on the calling
+    /// thread (no zstd worker threads competing with the solver).
+    pub zstd_level: u32,
+}
+
+impl Default for RecorderOptions {
+    fn default() -> Self {
+        RecorderOptions {
+            rate_hz: 50.0,
+            series_rate_hz: None,
+            chunk_size_bytes: 768 * 1024,
+            zstd_level: 1,
+        }
+    }
+}
+
+impl RecorderOptions {
+    /// The scene's `outputs.record_rate_hz` for 3D, the series at every step.
+    pub fn from_scene(scene: &Scene) -> RecorderOptions {
+        RecorderOptions {
+            rate_hz: scene.outputs.record_rate_hz,
+            ..RecorderOptions::default()
+        }
+    }
+}
+
+/// How a run ended, as written in the file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RunStatus {
+    /// The run finished.
+    Complete,
+    /// The run was stopped (Ctrl-C): the file holds what was simulated so far.
+    Interrupted,
+    /// The run stopped on an error (the message).
+    Failed(String),
+}
+
+impl RunStatus {
+    /// `complete`, `interrupted` or `failed`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RunStatus::Complete => "complete",
+            RunStatus::Interrupted => "interrupted",
+            RunStatus::Failed(_) => "failed",
+        }
+    }
+
+    fn reason(&self) -> String {
+        match self {
+            RunStatus::Complete => String::new(),
+            RunStatus::Interrupted => {
+                "interrupted by the user (Ctrl-C); the recording ends at the last step simulated"
+                    .into()
+            }
+            RunStatus::Failed(m) => m.clone(),
+        }
+    }
+}
+
+/// A JSON channel with the JSON schema of its message type.
+struct JsonChannel<T: Series> {
+    raw: Arc<RawChannel>,
+    _t: PhantomData<fn(&T)>,
+}
+
+impl<T: Series> JsonChannel<T> {
+    fn new(ctx: &Arc<Context>, file: &Path) -> Result<JsonChannel<T>, RecordError> {
+        let schema = serde_json::to_vec(&T::json_schema()).map_err(|source| RecordError::Json {
+            file: file.to_path_buf(),
+            what: "a JSON schema",
+            source,
+        })?;
+        let raw = ctx
+            .channel_builder(T::TOPIC)
+            .message_encoding("json")
+            .schema(foxglove::Schema::new(T::SCHEMA_NAME, "jsonschema", schema))
+            .build_raw()
+            .map_err(|source| RecordError::Mcap {
+                file: file.to_path_buf(),
+                source,
+            })?;
+        Ok(JsonChannel {
+            raw,
+            _t: PhantomData,
+        })
+    }
+
+    fn log(&self, msg: &T, ns: u64, buf: &mut Vec<u8>, file: &Path) -> Result<(), RecordError> {
+        buf.clear();
+        serde_json::to_writer(&mut *buf, msg).map_err(|source| RecordError::Json {
+            file: file.to_path_buf(),
+            what: T::SCHEMA_NAME,
+            source,
+        })?;
+        self.raw
+            .log_with_meta(buf, foxglove::PartialMetadata::with_log_time(ns));
+        Ok(())
+    }
+}
+
+/// A periodic sampler on simulated time, in ns (drift-free: targets are multiples of the period
+/// from the first sample; a sample within 1 µs before a target counts as on it).
+#[derive(Clone, Copy, Debug)]
+struct Sampler {
+    period_ns: Option<u64>,
+    next_ns: Option<u64>,
+}
+
+impl Sampler {
+    const SLACK_NS: u64 = 1_000;
+
+    fn new(rate_hz: Option<f64>) -> Sampler {
+        Sampler {
+            period_ns: rate_hz.map(|r| (1e9 / r).round().max(1.0) as u64),
+            next_ns: None,
+        }
+    }
+
+    fn due(&mut self, ns: u64) -> bool {
+        let Some(period) = self.period_ns else {
+            return true;
+        };
+        match self.next_ns {
+            None => {
+                self.next_ns = Some(ns + period);
+                true
+            }
+            Some(next) if ns + Self::SLACK_NS >= next => {
+                let mut n = next;
+                while n <= ns + Self::SLACK_NS {
+                    n += period;
+                }
+                self.next_ns = Some(n);
+                true
+            }
+            Some(_) => false,
+        }
+    }
+}
+
+/// Bodies' frame tree, fixed at the first record.
+struct Tree {
+    names: Vec<String>,
+    parents: Vec<Option<usize>>,
+}
+
+/// Records one simulation to one MCAP file.
+///
+/// ```no_run
+/// use tracksim_record::{Recorder, RecorderOptions};
+/// let mut scene = tracksim_scene::load("scenes/paper-7wheel-torsion.toml")?;
+/// scene.track = None;
+/// let mut sim = tracksim_sim::Simulation::new(&scene, &Default::default())?;
+/// let mut rec = Recorder::create("run.mcap", &scene, RecorderOptions::from_scene(&scene))?;
+/// rec.record(&sim)?; // the start
+/// for _ in 0..1200 {
+///     sim.step()?;
+///     rec.record(&sim)?;
+/// }
+/// let path = rec.finish(&serde_json::json!({"steps": sim.steps()}))?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Recorder {
+    final_path: PathBuf,
+    temp_path: PathBuf,
+    options: RecorderOptions,
+    // Field order matters on drop: the writer before the context.
+    writer: Option<McapWriterHandle<BufWriter<File>>>,
+    scene_channel: Channel<SceneUpdate>,
+    tf_channel: Channel<FrameTransforms>,
+    stations: JsonChannel<StationsMsg>,
+    hull: JsonChannel<HullMsg>,
+    ground: JsonChannel<GroundMsg>,
+    result: JsonChannel<ResultMsg>,
+    _context: Arc<Context>,
+    frames: Sampler,
+    series: Sampler,
+    tree: Option<Tree>,
+    scratch: Vec<Isometry3<f64>>,
+    buf: Vec<u8>,
+    last_ns: Option<u64>,
+    last_frame_ns: Option<u64>,
+    frame_count: u64,
+    series_count: u64,
+    run_info: BTreeMap<String, String>,
+    scene_name: String,
+    scene_file: String,
+}
+
+fn temp_name(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "recording.mcap".into());
+    path.with_file_name(format!(".{name}.{}.partial", std::process::id()))
+}
+
+fn to_ns(t_s: f64) -> u64 {
+    (t_s.max(0.0) * 1e9).round() as u64
+}
+
+impl Recorder {
+    /// Start a recording of a run of `scene` that will end up at `path` (overwritten when the
+    /// recording is finished). Until then it is written to a hidden temporary file beside `path`
+    /// (`.NAME.PID.partial`), which is removed if the recorder is dropped without being finished.
+    ///
+    /// Writes the `scene` (file path and text) and `solver` metadata records now.
+    pub fn create(
+        path: impl AsRef<Path>,
+        scene: &Scene,
+        options: RecorderOptions,
+    ) -> Result<Recorder, RecordError> {
+        let final_path = path.as_ref().to_path_buf();
+        let invalid = |message: String| RecordError::Invalid {
+            file: final_path.clone(),
+            message,
+        };
+        if !(options.rate_hz.is_finite() && options.rate_hz > 0.0) {
+            return Err(invalid(format!(
+                "the 3D record rate must be a positive number of Hz, not {}",
+                options.rate_hz
+            )));
+        }
+        if let Some(r) = options.series_rate_hz
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(invalid(format!(
+                "the series record rate must be a positive number of Hz, not {r}"
+            )));
+        }
+        if final_path.file_name().is_none() {
+            return Err(invalid("the recording path names no file".into()));
+        }
+        let temp_path = temp_name(&final_path);
+        let file = File::create(&temp_path).map_err(|source| RecordError::Io {
+            file: temp_path.clone(),
+            what: "creating the temporary recording file",
+            source,
+        })?;
+        let context = Context::new();
+        let write_options = McapWriteOptions::new()
+            .compression(Some(McapCompression::Zstd))
+            .chunk_size(Some(options.chunk_size_bytes))
+            .compression_level(options.zstd_level)
+            .compression_threads(0)
+            .profile("");
+        let mcap_err = |source| RecordError::Mcap {
+            file: temp_path.clone(),
+            source,
+        };
+        let writer = context
+            .mcap_writer_with_options(write_options)
+            .create(BufWriter::with_capacity(1 << 20, file))
+            .map_err(mcap_err)?;
+        let scene_channel = context.channel_builder(TOPIC_SCENE).build::<SceneUpdate>();
+        let tf_channel = context.channel_builder(TOPIC_TF).build::<FrameTransforms>();
+        let stations = JsonChannel::new(&context, &temp_path)?;
+        let hull = JsonChannel::new(&context, &temp_path)?;
+        let ground = JsonChannel::new(&context, &temp_path)?;
+        let result = JsonChannel::new(&context, &temp_path)?;
+
+        let s = &scene.solver;
+        let mut solver = BTreeMap::new();
+        for (k, v) in [
+            ("dt_s", s.dt_s.to_string()),
+            ("substeps", s.substeps.to_string()),
+            (
+                "internal_pgs_iterations",
+                s.internal_pgs_iterations.to_string(),
+            ),
+            ("warmstart_joints", s.warmstart_joints.to_string()),
+            (
+                "contact_natural_frequency_hz",
+                s.contact_natural_frequency_hz.to_string(),
+            ),
+            ("contact_damping_ratio", s.contact_damping_ratio.to_string()),
+            ("scene_threads", s.threads.to_string()),
+            (
+                "gravity_mps2",
+                tracksim_suspension::STANDARD_GRAVITY_MPS2.to_string(),
+            ),
+            ("engine", "rapier3d-f64 0.36".to_string()),
+        ] {
+            solver.insert(k.to_string(), v);
+        }
+        writer
+            .write_metadata(
+                METADATA_SCENE,
+                BTreeMap::from([
+                    ("name".to_string(), scene.name.clone()),
+                    ("path".to_string(), scene.source.path.clone()),
+                    ("text".to_string(), scene.source.text.clone()),
+                ]),
+            )
+            .map_err(mcap_err)?;
+        writer
+            .write_metadata(METADATA_SOLVER, solver)
+            .map_err(mcap_err)?;
+
+        Ok(Recorder {
+            final_path,
+            options,
+            writer: Some(writer),
+            scene_channel,
+            tf_channel,
+            stations,
+            hull,
+            ground,
+            result,
+            _context: context,
+            frames: Sampler::new(Some(options.rate_hz)),
+            series: Sampler::new(options.series_rate_hz),
+            tree: None,
+            scratch: Vec::new(),
+            buf: Vec::with_capacity(4096),
+            last_ns: None,
+            last_frame_ns: None,
+            frame_count: 0,
+            series_count: 0,
+            run_info: BTreeMap::new(),
+            scene_name: scene.name.clone(),
+            scene_file: scene.source.path.clone(),
+            temp_path,
+        })
+    }
+
+    /// The final path of the recording.
+    pub fn path(&self) -> &Path {
+        &self.final_path
+    }
+
+    /// The temporary file being written.
+    pub fn temp_path(&self) -> &Path {
+        &self.temp_path
+    }
+
+    /// The options in force.
+    pub fn options(&self) -> RecorderOptions {
+        self.options
+    }
+
+    /// Sample `sim` now; call it after every physics step (and once before the first, for the
+    /// start). The first call writes the bodies' geometry (`/scene`). The series are written
+    /// at every call (or at `series_rate_hz`), the 3D poses (`/tf`) at `rate_hz`. The log time
+    /// is `sim.time_s()` in ns; it must not go back.
+    pub fn record(&mut self, sim: &Simulation) -> Result<(), RecordError> {
+        let ns = self.advance(sim)?;
+        if self.series.due(ns) {
+            self.write_series(sim, ns)?;
+        }
+        if self.frames.due(ns) {
+            self.write_frame(sim, ns);
+        }
+        Ok(())
+    }
+
+    /// Write a 3D frame and the series now, whatever the rates (for the last state of a run,
+    /// before `finish`). Does nothing when this time was already written.
+    pub fn record_now(&mut self, sim: &Simulation) -> Result<(), RecordError> {
+        let before = self.last_ns;
+        let ns = self.advance(sim)?;
+        if before != Some(ns) || self.series_count == 0 {
+            self.write_series(sim, ns)?;
+        }
+        if self.last_frame_ns != Some(ns) {
+            self.write_frame(sim, ns);
+        }
+        Ok(())
+    }
+
+    fn advance(&mut self, sim: &Simulation) -> Result<u64, RecordError> {
+        let ns = to_ns(sim.time_s());
+        if let Some(last) = self.last_ns
+            && ns < last
+        {
+            return Err(RecordError::TimeWentBack {
+                file: self.temp_path.clone(),
+                last_s: last as f64 * 1e-9,
+                now_s: sim.time_s(),
+            });
+        }
+        if self.tree.is_none() {
+            self.start(sim, ns);
+        }
+        self.last_ns = Some(ns);
+        Ok(ns)
+    }
+
+    fn start(&mut self, sim: &Simulation, ns: u64) {
+        let bodies: Vec<_> = sim.bodies().map(|b| (b.name.to_string(), b.kind)).collect();
+        let names: Vec<String> = bodies.iter().map(|(n, _)| n.clone()).collect();
+        let parents = bodies
+            .iter()
+            .map(|(n, k)| {
+                let p = geometry::parent_frame(n, *k, &names);
+                names.iter().position(|m| *m == p)
+            })
+            .collect();
+        self.scene_channel
+            .log_with_time(&geometry::scene_update(sim, ns), ns);
+        self.tree = Some(Tree { names, parents });
+        let info = &mut self.run_info;
+        info.insert("start_time_s".into(), sim.time_s().to_string());
+        info.insert("dt_s".into(), sim.dt_s().to_string());
+        info.insert("threads".into(), sim.threads().to_string());
+        info.insert("bodies".into(), sim.body_count().to_string());
+        info.insert("joints".into(), sim.joint_count().to_string());
+        info.insert(
+            "initial_pose".into(),
+            match sim.initial_pose() {
+                InitialPose::Drop => "drop",
+                InitialPose::Statics => "statics",
+            }
+            .into(),
+        );
+        info.insert("aids_enabled".into(), sim.aids().enabled.to_string());
+    }
+
+    fn write_series(&mut self, sim: &Simulation, ns: u64) -> Result<(), RecordError> {
+        let file = &self.temp_path;
+        self.stations
+            .log(&StationsMsg::from_sim(sim), ns, &mut self.buf, file)?;
+        self.hull
+            .log(&HullMsg::from_sim(sim), ns, &mut self.buf, file)?;
+        self.ground
+            .log(&GroundMsg::from_sim(sim), ns, &mut self.buf, file)?;
+        self.series_count += 1;
+        Ok(())
+    }
+
+    fn write_frame(&mut self, sim: &Simulation, ns: u64) {
+        let tree = self.tree.as_ref().expect("tree built at the first record");
+        let msg =
+            geometry::frame_transforms(sim, &tree.parents, &tree.names, ns, &mut self.scratch);
+        self.tf_channel.log_with_time(&msg, ns);
+        self.last_frame_ns = Some(ns);
+        self.frame_count += 1;
+    }
+
+    /// Finish a complete run: write `summary` (a `SettleReport`, the `settle --json` object, …)
+    /// as the `/result` message and the `result` metadata, close the file and rename it to its
+    /// final path, which is returned.
+    pub fn finish(self, summary: &impl Serialize) -> Result<PathBuf, RecordError> {
+        self.finish_with(RunStatus::Complete, summary)
+    }
+
+    /// Finish a run stopped by the user (Ctrl-C): the same as [`Recorder::finish`], but the file
+    /// says `interrupted` (in `/result` and in the `tracksim` and `result` metadata). `summary`
+    /// may be `&serde_json::Value::Null`.
+    pub fn finish_interrupted(self, summary: &impl Serialize) -> Result<PathBuf, RecordError> {
+        self.finish_with(RunStatus::Interrupted, summary)
+    }
+
+    /// Finish with any status.
+    pub fn finish_with(
+        mut self,
+        status: RunStatus,
+        summary: &impl Serialize,
+    ) -> Result<PathBuf, RecordError> {
+        let file = self.temp_path.clone();
+        let summary = serde_json::to_value(summary).map_err(|source| RecordError::Json {
+            file: file.clone(),
+            what: "the run summary",
+            source,
+        })?;
+        let ns = self.last_ns.unwrap_or(0);
+        let end_time_s = ns as f64 * 1e-9;
+        let result = ResultMsg {
+            time_s: end_time_s,
+            status: status.as_str().into(),
+            reason: status.reason(),
+            summary,
+        };
+        self.result.log(&result, ns, &mut self.buf, &file)?;
+        let summary_json =
+            serde_json::to_string(&result.summary).map_err(|source| RecordError::Json {
+                file: file.clone(),
+                what: "the run summary",
+                source,
+            })?;
+        let mut info = std::mem::take(&mut self.run_info);
+        for (k, v) in [
+            ("tracksim_version", TRACKSIM_VERSION.to_string()),
+            ("scene", self.scene_name.clone()),
+            ("scene_file", self.scene_file.clone()),
+            ("status", status.as_str().to_string()),
+            ("end_time_s", end_time_s.to_string()),
+            ("record_rate_hz", self.options.rate_hz.to_string()),
+            (
+                "series_rate_hz",
+                self.options
+                    .series_rate_hz
+                    .map_or("every step".to_string(), |r| r.to_string()),
+            ),
+            ("frames", self.frame_count.to_string()),
+            ("series_samples", self.series_count.to_string()),
+        ] {
+            info.insert(k.to_string(), v);
+        }
+        let writer = self.writer.take().expect("writer open until finished");
+        let mcap_err = |source| RecordError::Mcap {
+            file: file.clone(),
+            source,
+        };
+        let closed = (|| {
+            writer
+                .write_metadata(METADATA_TRACKSIM, info)
+                .map_err(mcap_err)?;
+            writer
+                .write_metadata(
+                    METADATA_RESULT,
+                    BTreeMap::from([
+                        ("status".to_string(), status.as_str().to_string()),
+                        ("reason".to_string(), status.reason()),
+                        ("summary_json".to_string(), summary_json),
+                    ]),
+                )
+                .map_err(mcap_err)?;
+            let buffered = writer.close().map_err(mcap_err)?;
+            let f = buffered.into_inner().map_err(|e| RecordError::Io {
+                file: file.clone(),
+                what: "flushing the recording",
+                source: e.into_error(),
+            })?;
+            f.sync_all().map_err(|source| RecordError::Io {
+                file: file.clone(),
+                what: "syncing the recording to disk",
+                source,
+            })?;
+            Ok(())
+        })();
+        if let Err(e) = closed {
+            let _ = std::fs::remove_file(&file);
+            return Err(e);
+        }
+        if let Err(source) = std::fs::rename(&file, &self.final_path) {
+            let _ = std::fs::remove_file(&file);
+            return Err(RecordError::Io {
+                file: self.final_path.clone(),
+                what: "renaming the finished recording into place",
+                source,
+            });
+        }
+        Ok(self.final_path.clone())
+    }
+
+    /// Give up the recording: close and delete the temporary file (dropping the recorder does
+    /// the same).
+    pub fn abandon(mut self) {
+        self.discard();
+    }
+
+    fn discard(&mut self) {
+        if let Some(w) = self.writer.take() {
+            if let Ok(mut b) = w.close() {
+                let _ = b.flush();
+            }
+            let _ = std::fs::remove_file(&self.temp_path);
+        }
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        self.discard();
+    }
+}

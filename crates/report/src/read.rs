@@ -1,0 +1,113 @@
+//! Reading a tracksim recording back with the `mcap` crate.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::de::DeserializeOwned;
+use tracksim_record::messages::{
+    GroundMsg, HullMsg, ResultMsg, StationsMsg, TOPIC_GROUND, TOPIC_HULL, TOPIC_RESULT,
+    TOPIC_STATIONS,
+};
+
+use crate::ReportError;
+
+/// The series and metadata of a recording.
+#[derive(Clone, Debug, Default)]
+pub struct Recording {
+    /// The file read.
+    pub path: PathBuf,
+    /// Metadata records by name (`scene`, `solver`, `tracksim`, `result`).
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// `/stations`, in time order.
+    pub stations: Vec<StationsMsg>,
+    /// `/hull`, in time order.
+    pub hull: Vec<HullMsg>,
+    /// `/ground`, in time order.
+    pub ground: Vec<GroundMsg>,
+    /// `/result`, when the run was finished.
+    pub result: Option<ResultMsg>,
+    /// Messages per topic (all topics, the 3D ones too).
+    pub message_counts: BTreeMap<String, usize>,
+}
+
+impl Recording {
+    /// Read the file whole (recordings are a few MB).
+    pub fn read(path: impl AsRef<Path>) -> Result<Recording, ReportError> {
+        let path = path.as_ref().to_path_buf();
+        let bytes = std::fs::read(&path).map_err(|source| ReportError::Io {
+            file: path.clone(),
+            what: "reading the recording",
+            source,
+        })?;
+        let mcap_err = |source| ReportError::Mcap {
+            file: path.clone(),
+            source,
+        };
+        let summary = mcap::Summary::read(&bytes)
+            .map_err(mcap_err)?
+            .ok_or_else(|| ReportError::Content {
+                file: path.clone(),
+                message: "the file has no summary section (an unfinished recording?)".into(),
+            })?;
+        let mut rec = Recording {
+            path: path.clone(),
+            ..Recording::default()
+        };
+        for index in &summary.metadata_indexes {
+            let m = mcap::read::metadata(&bytes, index).map_err(mcap_err)?;
+            rec.metadata.insert(m.name, m.metadata);
+        }
+        for msg in mcap::MessageStream::new(&bytes).map_err(mcap_err)? {
+            let msg = msg.map_err(mcap_err)?;
+            let topic = msg.channel.topic.as_str();
+            *rec.message_counts.entry(topic.to_string()).or_default() += 1;
+            match topic {
+                TOPIC_STATIONS => rec.stations.push(decode(&path, topic, &msg.data)?),
+                TOPIC_HULL => rec.hull.push(decode(&path, topic, &msg.data)?),
+                TOPIC_GROUND => rec.ground.push(decode(&path, topic, &msg.data)?),
+                TOPIC_RESULT => rec.result = Some(decode(&path, topic, &msg.data)?),
+                _ => {}
+            }
+        }
+        if !rec.metadata.contains_key("scene") {
+            return Err(ReportError::Content {
+                file: path,
+                message: "no `scene` metadata record: not a tracksim recording".into(),
+            });
+        }
+        Ok(rec)
+    }
+
+    /// A metadata value.
+    pub fn meta(&self, record: &str, key: &str) -> Option<&str> {
+        self.metadata.get(record)?.get(key).map(String::as_str)
+    }
+
+    /// `complete`, `interrupted`, `failed`, or `unknown`.
+    pub fn status(&self) -> &str {
+        self.meta("tracksim", "status").unwrap_or("unknown")
+    }
+
+    /// The scene, loaded again from the text kept in the recording.
+    pub fn scene(&self) -> Result<tracksim_scene::Scene, ReportError> {
+        let text = self
+            .meta("scene", "text")
+            .ok_or_else(|| ReportError::Content {
+                file: self.path.clone(),
+                message: "the `scene` metadata record has no `text`".into(),
+            })?;
+        let name = self.meta("scene", "path").unwrap_or("recorded-scene.toml");
+        let base = Path::new(name).parent().filter(|p| p.is_dir());
+        tracksim_scene::load_str(name, text, base).map_err(|source| ReportError::Scene {
+            file: self.path.clone(),
+            source,
+        })
+    }
+}
+
+fn decode<T: DeserializeOwned>(path: &Path, topic: &str, data: &[u8]) -> Result<T, ReportError> {
+    serde_json::from_slice(data).map_err(|e| ReportError::Content {
+        file: path.to_path_buf(),
+        message: format!("a {topic} message does not decode: {e}"),
+    })
+}

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Independent-reader check of a tracksim MCAP recording with the Python `mcap` and
+# `mcap-protobuf-support` packages (pinned in requirements.txt).
+#
+#   tests/python/run.sh RUN.mcap [check_mcap.py options, e.g. --expect-status interrupted]
+#
+# Creates (once) a virtual environment under target/py-venv from the package index and reuses it
+# while requirements.txt is unchanged. Needs python3 with the venv module.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+venv="${TRACKSIM_PY_VENV:-$root/target/py-venv}"
+req="$here/requirements.txt"
+
+if [ $# -lt 1 ]; then
+    echo "usage: $0 RUN.mcap [--expect-status complete|interrupted] [--json]" >&2
+    exit 2
+fi
+if ! command -v python3 >/dev/null; then
+    echo "$0: python3 not found" >&2
+    exit 2
+fi
+
+stamp="$venv/.tracksim-requirements"
+if [ ! -x "$venv/bin/python" ] || ! cmp -s "$req" "$stamp"; then
+    rm -rf "$venv"
+    python3 -m venv "$venv"
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --upgrade pip >&2
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$req" >&2
+    cp "$req" "$stamp"
+fi
+exec "$venv/bin/python" "$here/check_mcap.py" "$@"

@@ -1,0 +1,141 @@
+//! Recording from the command line: `--mcap` on a run, the file read back by the independent Python
+//! reader (mcap + mcap-protobuf-support, installed by tests/python/run.sh into a venv), Ctrl-C
+//! leaving a readable file, and `tracksim report`.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+const PAPER: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/scenes/paper-7wheel-torsion.toml"
+);
+const PAPER_TEXT: &str = include_str!("../scenes/paper-7wheel-torsion.toml");
+
+fn python_check(file: &Path, status: &str) -> String {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/run.sh");
+    let out = Command::new("bash")
+        .args([script, file.to_str().unwrap(), "--expect-status", status])
+        .output()
+        .expect("bash runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "python reader: {text}");
+    text
+}
+
+#[test]
+fn a_recorded_run_opens_in_the_python_reader_and_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("paper.mcap");
+    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
+        .args(["run", PAPER, "--mcap", mcap.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = python_check(&mcap, "complete");
+    assert!(
+        text.contains("decoded from the file's own schemas"),
+        "{text}"
+    );
+    // Only the finished file is left: no temporary beside it.
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+
+    let report_dir = dir.path().join("report");
+    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
+        .args([
+            "report",
+            mcap.to_str().unwrap(),
+            "--out",
+            report_dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "wheel-loads.png",
+        "settling.png",
+        "stiffness-ratio.png",
+        "report.md",
+    ] {
+        let p = report_dir.join(f);
+        assert!(
+            std::fs::metadata(&p)
+                .map(|m| m.len() > 1000)
+                .unwrap_or(false),
+            "{}",
+            p.display()
+        );
+    }
+    let md = std::fs::read_to_string(report_dir.join("report.md")).unwrap();
+    assert!(
+        md.contains("22.14") && md.contains("24.39"),
+        "Table 1's measured and calculated loads are in the summary"
+    );
+}
+
+#[test]
+fn ctrl_c_leaves_a_readable_recording_of_what_was_simulated() {
+    let dir = tempfile::tempdir().unwrap();
+    // A run that cannot settle (an unreachable speed tolerance) and lasts a minute of simulated time.
+    let text = PAPER_TEXT.replace(
+        "[terrain]",
+        "[settle]\nmax_time_s = 600.0\nhull_speed_tol_mps = 1e-30\n\n[terrain]",
+    );
+    let scene = dir.path().join("long.toml");
+    std::fs::write(&scene, text).unwrap();
+    let mcap = dir.path().join("long.mcap");
+    let child = Command::new(env!("CARGO_BIN_EXE_tracksim"))
+        .args([
+            "settle",
+            scene.to_str().unwrap(),
+            "--mcap",
+            mcap.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("interrupted at t ="), "{stderr}");
+    let text = python_check(&mcap, "interrupted");
+    assert!(text.contains("status interrupted"), "{text}");
+    // The mcap crate reads it too (through the report).
+    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
+        .args([
+            "report",
+            mcap.to_str().unwrap(),
+            "--out",
+            dir.path().join("r").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
