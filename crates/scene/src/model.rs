@@ -97,6 +97,19 @@ impl Vehicle {
         self.stations.iter().filter(move |s| s.side == side)
     }
 
+    /// One value per station, from either one per station (vehicle order) or one per station of a
+    /// side, given to both sides; `None` when the count fits neither.
+    pub fn per_station(&self, values: &[f64]) -> Option<Vec<f64>> {
+        let per_side = self.side(Side::Left).count();
+        if values.len() == self.stations.len() {
+            Some(values.to_vec())
+        } else if values.len() == per_side && self.side(Side::Right).count() == per_side {
+            Some(values.iter().chain(values).copied().collect())
+        } else {
+            None
+        }
+    }
+
     /// Mass of everything (hull, arms, wheels), kg.
     pub fn mass_kg(&self) -> f64 {
         self.hull.mass_kg + self.unsprung_mass_kg()

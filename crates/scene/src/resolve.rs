@@ -999,15 +999,10 @@ impl Resolver<'_> {
         let loads_n = match (&e.loads_n, e.loads_tol_rel) {
             (None, None) => None,
             (Some(q), Some(tol)) => {
-                let n = vehicle.stations.len();
-                let per_side = vehicle.side(Side::Left).count();
-                let q = if q.len() == n {
-                    q.clone()
-                } else if q.len() == per_side && vehicle.side(Side::Right).count() == per_side {
-                    q.iter().chain(q.iter()).copied().collect()
-                } else {
-                    return Err(self.err("expect.loads_n", format!("{} loads given; give one per station of a side ({per_side}) or one per station ({n})", q.len())));
-                };
+                let q = vehicle.per_station(q).ok_or_else(|| {
+                    let (n, per_side) = (vehicle.stations.len(), vehicle.side(Side::Left).count());
+                    self.err("expect.loads_n", format!("{} loads given; give one per station of a side ({per_side}) or one per station ({n})", q.len()))
+                })?;
                 for (i, v) in q.iter().enumerate() {
                     self.positive(&format!("expect.loads_n[{i}]"), *v)?;
                 }

@@ -128,12 +128,8 @@ pub fn design(
             (loads, DVector::zeros(n), None)
         }
         DesignTarget::Loads(q) => {
-            let per_side = vehicle.side(Side::Left).count();
-            let q = if q.len() == n {
-                q.clone()
-            } else if q.len() == per_side && vehicle.side(Side::Right).count() == per_side {
-                q.iter().chain(q.iter()).copied().collect()
-            } else {
+            let Some(q) = vehicle.per_station(q) else {
+                let per_side = vehicle.side(Side::Left).count();
                 return Err(StaticsError::Design(format!(
                     "{} target loads given; the vehicle has {per_side} stations per side ({n} in all): give one per station of a side, or one per station",
                     q.len()
