@@ -7,6 +7,7 @@ use tracksim_sim::{SimOptions, Simulation};
 const SCENES: &[&str] = &[
     "paper-7wheel-torsion",
     "heavy-6wheel-hybrid",
+    "m113-double-pin",
     "mixed-5wheel-asymmetric",
 ];
 

@@ -22,6 +22,10 @@ if ! command -v python3 >/dev/null; then
 fi
 
 stamp="$venv/.tracksim-requirements"
+# Tests run in parallel: one of them builds the venv while the others wait for it.
+mkdir -p "$(dirname "$venv")"
+exec 9>"$venv.lock"
+flock 9
 if [ ! -x "$venv/bin/python" ] || ! cmp -s "$req" "$stamp"; then
     rm -rf "$venv"
     python3 -m venv "$venv"
@@ -29,4 +33,5 @@ if [ ! -x "$venv/bin/python" ] || ! cmp -s "$req" "$stamp"; then
     "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$req" >&2
     cp "$req" "$stamp"
 fi
+flock -u 9
 exec "$venv/bin/python" "$here/check_mcap.py" "$@"
