@@ -215,6 +215,7 @@ pub struct TrackSolverFile {
     pub dt_s: Option<f64>,
     pub substeps: Option<u32>,
     pub internal_pgs_iterations: Option<u32>,
+    pub contact_damping_ratio: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

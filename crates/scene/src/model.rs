@@ -311,6 +311,10 @@ pub struct TrackSolver {
     pub substeps: Option<u32>,
     /// Internal PGS iterations per substep.
     pub internal_pgs_iterations: Option<u32>,
+    /// Damping ratio of the dynamic–dynamic contacts (wheels, rollers, idler and sprocket teeth on
+    /// the shoes and connectors; the ground keeps `[solver]`'s). `None`: the simulator's default
+    /// (1.0; docs/track.md, "Settling").
+    pub contact_damping_ratio: Option<f64>,
 }
 
 impl Track {

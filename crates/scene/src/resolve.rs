@@ -775,6 +775,10 @@ impl Resolver<'_> {
                         }
                         v => v,
                     },
+                    contact_damping_ratio: ts
+                        .contact_damping_ratio
+                        .map(|v| self.non_negative(&format!("{k}.solver.contact_damping_ratio"), v))
+                        .transpose()?,
                 },
             },
         };

@@ -48,7 +48,7 @@ pub use track::{TrackReport, TrackSideReport};
 pub use world::{
     BodyKind, BodyShape, BodyView, HullState, LIFT_OFF_LOAD_REL, LIFT_OFF_PERSIST_S,
     MAX_HULL_EXCURSION_M, MAX_HULL_SPEED_MPS, STOP_MARGIN_RAD, STOP_PERSIST_S, Sensors, Simulation,
-    StationState,
+    StationState, TRACK_CONTACT_DAMPING_RATIO,
 };
 
 /// The rapier crate this simulation is built on (for callers that read [`Simulation::world`]).

@@ -43,9 +43,12 @@ pub struct SettlingAids {
     pub hull_angular_damping_per_s: f64,
     /// Settle on frictionless ground (restored afterwards). Default true.
     pub frictionless_settle: bool,
-    /// Linear velocity damping of each track shoe and connector, 1/s. Default 5.
+    /// Linear velocity damping of each track shoe and connector, 1/s (rapier's implicit body
+    /// damping: no bias at rest). Default 20: it damps the top run's ~13 Hz span vibration between
+    /// idler and first roller (measured: at 5 1/s the shoes there kept 1e-2 m/s after 3 s, at 20
+    /// 1/s with the track contacts' ζ = 1 they settle; docs/track.md, "Settling").
     pub track_linear_damping_per_s: f64,
-    /// Angular velocity damping of each track shoe and connector, 1/s. Default 5.
+    /// Angular velocity damping of each track shoe and connector, 1/s. Default 20.
     pub track_angular_damping_per_s: f64,
 }
 
@@ -57,8 +60,8 @@ impl Default for SettlingAids {
             hull_linear_damping_per_s: 5.0,
             hull_angular_damping_per_s: 5.0,
             frictionless_settle: true,
-            track_linear_damping_per_s: 5.0,
-            track_angular_damping_per_s: 5.0,
+            track_linear_damping_per_s: 20.0,
+            track_angular_damping_per_s: 20.0,
         }
     }
 }

@@ -234,6 +234,9 @@ pub struct Simulation {
     pub(crate) track_statics: Option<Equilibrium>,
 }
 
+/// Damping ratio of the dynamic–dynamic (track) contacts when `[track.solver]` does not give one.
+pub const TRACK_CONTACT_DAMPING_RATIO: f64 = 1.0;
+
 fn v3(p: &Vector3<f64>) -> Vector {
     Vector::new(p.x, p.y, p.z)
 }
@@ -349,11 +352,17 @@ impl Simulation {
             p.static_contact_softness =
                 SpringCoefficients::new(s.contact_natural_frequency_hz, s.contact_damping_ratio);
             // With a track the wheels press on shoes (dynamic–dynamic contacts): those are soft in
-            // proportion to the lighter body, so they take the same stiff setting.
-            if scene.track.is_some() {
+            // proportion to the lighter body, so they take the same stiff setting, but with a
+            // damping ratio of 1 (not the ground's 10): at ζ = 10 the wheel–shoe contacts keep the
+            // light shoes jittering at up to 0.05–0.09 m/s and the vehicle never rests; at ζ = 1
+            // the jitter falls to mm/s and penetration from 1.1 to 0.75 mm (docs/track.md,
+            // "Settling").
+            if let Some(t) = &scene.track {
                 p.contact_softness = SpringCoefficients::new(
                     s.contact_natural_frequency_hz,
-                    s.contact_damping_ratio,
+                    t.solver
+                        .contact_damping_ratio
+                        .unwrap_or(TRACK_CONTACT_DAMPING_RATIO),
                 );
             }
             p.friction_model = FrictionModel::Simplified;

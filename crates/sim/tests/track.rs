@@ -167,7 +167,7 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
     assert_eq!(t.tension_n.left.len(), 160);
     assert_eq!(t.shoe_ground_force_n.right.len(), 80);
     assert_eq!(r.diagnostics.max_pin_gap_m, Some(t.max_pin_gap_m));
-    // Acceptance: pins ≤ 0.5 mm, penetration ≤ 2 mm (measured 0.46 and 1.1 mm).
+    // Acceptance: pins ≤ 0.5 mm, penetration ≤ 2 mm (measured 0.435 and 0.75 mm).
     assert!(t.max_pin_gap_m <= 5e-4, "gap {}", t.max_pin_gap_m);
     assert!(
         t.max_penetration_m <= 2e-3,
@@ -214,14 +214,17 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
     assert!((t.tensioner_force_n.left - 30e3).abs() < 1e6 * 0.02);
 }
 
-/// Known to fail (see docs/track.md, "Open"): the light shoes and connectors keep a solver jitter
-/// of a few mm/s (up to 0.05 m/s) and the hull 1.4–1.7e-4 m/s, so `settled` stays false after 10 s,
-/// and in 5 s parked the hull moves 0.9–1.5 mm and the shoes 1.7–2.4 mm (limits 1 mm). About 25 s
-/// of wall time.
+/// Settled (measured: at 2.31 s simulated, hull < 1e-4 m/s, shoes and connectors < 1e-2 m/s over
+/// the window) and parked 5 s more: hull 0.03 mm, shoes ≤ 0.2 mm (docs/track.md, "Settling"). Before
+/// the track contacts' damping ratio went from 10 to 1 and the shoe damping from 5 to 20 1/s it did
+/// not settle in 10 s. About 10–15 s of wall time in the dev profile.
 #[test]
-#[ignore]
 fn paper_vehicle_settles_and_stays_parked() {
     let (mut sim, r) = paper_settled(10.0);
+    println!(
+        "settled {} at {:.2} s ({:.2} s wall): {:?}",
+        r.settled, r.settle_sim_s, r.wall_s, r.diagnostics
+    );
     assert!(r.settled, "{:?}", r.diagnostics);
     let h = sim.hold(5.0, |_, _| {}).unwrap();
     assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
