@@ -1,8 +1,9 @@
 //! The command line as a user meets it: tables, the JSON contract, design --write, the default scene.
 
-use std::process::Command;
+mod common;
 
-use serde_json::Value;
+use common::{json, tracksim};
+use std::process::Command;
 
 const PAPER: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -12,25 +13,6 @@ const HYBRID: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/scenes/heavy-6wheel-hybrid.toml"
 );
-
-fn tracksim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn json(args: &[&str]) -> Value {
-    let (code, stdout, stderr) = tracksim(args);
-    assert_eq!(code, 0, "{stderr}");
-    serde_json::from_str(&stdout)
-        .unwrap_or_else(|e| panic!("stdout is one JSON object: {e}\n{stdout}"))
-}
 
 #[test]
 fn statics_table_puts_table1_beside_ours() {

@@ -1,7 +1,9 @@
 //! `tracksim settle` and `tracksim run` as CI and other tools use them: the JSON contract, repeatable
 //! output, threads, expectations and their exit codes, divergence errors.
 
-use std::process::Command;
+mod common;
+
+use common::{json as settle_json, tracksim};
 
 use serde_json::Value;
 
@@ -10,25 +12,6 @@ const PAPER: &str = concat!(
     "/scenes/paper-7wheel-torsion.toml"
 );
 const PAPER_TEXT: &str = include_str!("../scenes/paper-7wheel-torsion.toml");
-
-fn tracksim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn settle_json(args: &[&str]) -> Value {
-    let (code, stdout, stderr) = tracksim(args);
-    assert_eq!(code, 0, "{stderr}");
-    serde_json::from_str(&stdout)
-        .unwrap_or_else(|e| panic!("one JSON object on stdout: {e}\n{stdout}"))
-}
 
 fn scene_file(dir: &tempfile::TempDir, name: &str, text: &str) -> String {
     let path = dir.path().join(name);

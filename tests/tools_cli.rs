@@ -1,26 +1,14 @@
 //! `tracksim bench` and `tracksim plate-test`: their JSON contracts and their numbers.
 
-use std::process::Command;
+mod common;
 
-use serde_json::Value;
+use common::json;
+use std::process::Command;
 
 const PAPER: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/scenes/paper-7wheel-torsion.toml"
 );
-
-fn json(args: &[&str]) -> Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 #[test]
 fn bench_json_has_one_run_per_scene_and_thread_count() {
