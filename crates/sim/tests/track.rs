@@ -255,3 +255,29 @@ fn sprocket_brake_and_drive_api() {
     println!("driven at {w} rad/s");
     assert!((w - 0.5).abs() < 0.05, "driven at {w}");
 }
+
+/// The heavy hybrid vehicle with both tracks (40 kN tensioner, 32 PGS iterations on the track
+/// solver: at 16 its pins stood 0.77 mm apart and its shoes moved 4.4 mm parked). Measured
+/// (release): settled at 3.78 s, pins 0.42 mm, penetration 0.92 mm, parked 5 s: hull 0.04 mm,
+/// shoes 0.06 mm (docs/heavy-6wheel-hybrid.md, "Track").
+#[test]
+fn heavy_hybrid_vehicle_settles_and_stays_parked() {
+    let mut scene = tracksim_scene::load(path("heavy-6wheel-hybrid")).unwrap();
+    scene.settle.max_time_s = 5.0;
+    let mut sim = Simulation::new(&scene, &statics_options()).unwrap();
+    let r = sim.settle(|_, _| {}).unwrap();
+    println!(
+        "settled {} at {:.2} s ({:.2} s wall): {:?}",
+        r.settled, r.settle_sim_s, r.wall_s, r.diagnostics
+    );
+    assert!(r.settled, "{:?}", r.diagnostics);
+    let t = r.track.as_ref().expect("track report");
+    assert!(t.max_pin_gap_m <= 5e-4, "gap {}", t.max_pin_gap_m);
+    assert!(t.max_penetration_m <= 2e-3, "pen {}", t.max_penetration_m);
+    assert!((r.ground_reaction_n / r.weight_n - 1.0).abs() < 2e-3);
+    assert!(r.diagnostics.load_drift_rel < 2e-3);
+    let h = sim.hold(5.0, |_, _| {}).unwrap();
+    println!("parked: {h:?}");
+    assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
+    assert!(h.max_shoe_displacement_m.unwrap() < 1e-3, "{h:?}");
+}
