@@ -32,6 +32,27 @@ pub(crate) fn groups(member: Group, filter: Group) -> InteractionGroups {
     InteractionGroups::new(member, filter, InteractionTestMode::And)
 }
 
+/// A massless collider on `body` (the track bodies carry explicit mass properties) at `offset` in
+/// the body frame, its friction combined by `Min`.
+pub(crate) fn attach_collider(
+    world: &mut PhysicsWorld,
+    body: RigidBodyHandle,
+    shape: SharedShape,
+    offset: Vector,
+    friction: f64,
+    collision_groups: InteractionGroups,
+) -> ColliderHandle {
+    let c = ColliderBuilder::new(shape)
+        .translation(offset)
+        .density(0.0)
+        .friction(friction)
+        .friction_combine_rule(CoefficientCombineRule::Min)
+        .collision_groups(collision_groups);
+    world
+        .colliders
+        .insert_with_parent(c, body, &mut world.bodies)
+}
+
 /// Wheel path contact: a ball per disc of a twin wheel (exact on the flat pad: the normal passes
 /// through the axle, so no false rolling torque), plus a cylinder per disc whose flanks take the
 /// centre guide. Returns (tread colliders, flank colliders).
@@ -47,28 +68,19 @@ pub(crate) fn twin_wheel_colliders(
     let mut treads = Vec::new();
     let mut flanks = Vec::new();
     for s in [-1.0, 1.0] {
-        let c = ColliderBuilder::new(SharedShape::ball(radius_m))
-            .translation(Vector::new(0.0, s * y, 0.0))
-            .density(0.0)
-            .friction(0.0)
-            .friction_combine_rule(CoefficientCombineRule::Min)
-            .collision_groups(groups(GROUP_TREAD, GROUP_PAD_IN));
-        treads.push(
-            world
-                .colliders
-                .insert_with_parent(c, body, &mut world.bodies),
-        );
-        let f = ColliderBuilder::new(SharedShape::cylinder(0.5 * disc, radius_m))
-            .translation(Vector::new(0.0, s * y, 0.0))
-            .density(0.0)
-            .friction(0.0)
-            .friction_combine_rule(CoefficientCombineRule::Min)
-            .collision_groups(groups(GROUP_FLANK, GROUP_GUIDE));
-        flanks.push(
-            world
-                .colliders
-                .insert_with_parent(f, body, &mut world.bodies),
-        );
+        let at = Vector::new(0.0, s * y, 0.0);
+        let tread = groups(GROUP_TREAD, GROUP_PAD_IN);
+        treads.push(attach_collider(
+            world,
+            body,
+            SharedShape::ball(radius_m),
+            at,
+            0.0,
+            tread,
+        ));
+        let flank = groups(GROUP_FLANK, GROUP_GUIDE);
+        let disc_shape = SharedShape::cylinder(0.5 * disc, radius_m);
+        flanks.push(attach_collider(world, body, disc_shape, at, 0.0, flank));
     }
     (treads, flanks)
 }

@@ -2,6 +2,7 @@
 //! revolute impulse pins per pitch; optional rubber-bushing stiffness about each pin as explicit
 //! torques.
 
+use crate::track::attach_collider;
 use rapier3d_f64::math::{Pose, Rotation};
 use rapier3d_f64::prelude::*;
 use tracksim_scene::Track;
@@ -83,15 +84,13 @@ pub(crate) fn add_shoe(
     let mut ground_face = steel;
     if rubber {
         let hr = 0.5 * t.rubber_pad_thickness_m;
-        let c = world.colliders.insert_with_parent(
-            ColliderBuilder::new(SharedShape::cuboid(hl, hw, hr))
-                .translation(Vector::new(0.0, 0.0, -hp - hr))
-                .density(0.0)
-                .friction(1.0)
-                .friction_combine_rule(CoefficientCombineRule::Min)
-                .collision_groups(groups(GROUP_PAD_OUT, GROUP_GROUND)),
+        let c = attach_collider(
+            world,
             body,
-            &mut world.bodies,
+            SharedShape::cuboid(hl, hw, hr),
+            Vector::new(0.0, 0.0, -hp - hr),
+            1.0,
+            groups(GROUP_PAD_OUT, GROUP_GROUND),
         );
         cols.push(c);
         ground_face = c;
@@ -138,18 +137,14 @@ pub(crate) fn add_connector(
     );
     let mut cols = Vec::new();
     for s in [-1.0, 1.0] {
-        cols.push(
-            world.colliders.insert_with_parent(
-                ColliderBuilder::new(SharedShape::ball(t.connector_radius_m))
-                    .translation(Vector::new(0.0, s * t.connector_y_m, 0.0))
-                    .density(0.0)
-                    .friction(0.0)
-                    .friction_combine_rule(CoefficientCombineRule::Min)
-                    .collision_groups(groups(GROUP_CONNECTOR, GROUP_TOOTH)),
-                body,
-                &mut world.bodies,
-            ),
-        );
+        cols.push(attach_collider(
+            world,
+            body,
+            SharedShape::ball(t.connector_radius_m),
+            Vector::new(0.0, s * t.connector_y_m, 0.0),
+            0.0,
+            groups(GROUP_CONNECTOR, GROUP_TOOTH),
+        ));
     }
     (body, cols)
 }

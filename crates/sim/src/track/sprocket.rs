@@ -3,6 +3,7 @@
 //! that holds a connector radially and tangentially. Braked (the joint's rotation locked) for
 //! settling; released, it is driven by an explicit torque or a velocity motor.
 
+use crate::track::attach_collider;
 use rapier3d_f64::math::Pose;
 use rapier3d_f64::prelude::*;
 use tracksim_scene::Track;
@@ -64,21 +65,16 @@ pub(crate) fn add_sprocket(
     for k in 0..n {
         let a = seat_angle + (k as f64 + 0.5) * std::f64::consts::TAU / n as f64;
         for side in [-1.0, 1.0] {
-            let c = ColliderBuilder::new(SharedShape::ball(r_tooth))
-                .translation(Vector::new(
-                    rt * a.cos(),
-                    side * t.connector_y_m,
-                    rt * a.sin(),
-                ))
-                .density(0.0)
-                .friction(0.0)
-                .friction_combine_rule(CoefficientCombineRule::Min)
-                .collision_groups(groups(GROUP_TOOTH, GROUP_CONNECTOR));
-            teeth.push(
-                world
-                    .colliders
-                    .insert_with_parent(c, body, &mut world.bodies),
-            );
+            let at = Vector::new(rt * a.cos(), side * t.connector_y_m, rt * a.sin());
+            let tooth = groups(GROUP_TOOTH, GROUP_CONNECTOR);
+            teeth.push(attach_collider(
+                world,
+                body,
+                SharedShape::ball(r_tooth),
+                at,
+                0.0,
+                tooth,
+            ));
         }
     }
     let mut joint = RevoluteJointBuilder::new(Vector::Y)
