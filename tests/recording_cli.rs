@@ -13,9 +13,15 @@ const PAPER: &str = concat!(
 const PAPER_TEXT: &str = include_str!("../scenes/paper-7wheel-torsion.toml");
 
 fn python_check(file: &Path, status: &str) -> String {
+    python_check_with(file, &["--expect-status", status])
+}
+
+fn python_check_with(file: &Path, options: &[&str]) -> String {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/run.sh");
     let out = Command::new("bash")
-        .args([script, file.to_str().unwrap(), "--expect-status", status])
+        .arg(script)
+        .arg(file)
+        .args(options)
         .output()
         .expect("bash runs");
     let text = format!(
@@ -138,4 +144,52 @@ fn ctrl_c_leaves_a_readable_recording_of_what_was_simulated() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// The paper vehicle settled on its tracks, recorded: the Python reader decodes the `/track`
+/// series from the file's schema, and its last message is the settle JSON's track (the same
+/// state: the CLI records the settled state before it writes the report).
+#[test]
+fn a_tracked_recording_carries_the_track_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("tracked.mcap");
+    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
+        .args(["settle", PAPER, "--track", "--json", "--mcap"])
+        .arg(&mcap)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let text = python_check_with(
+        &mcap,
+        &["--expect-status", "complete", "--expect-track", "--json"],
+    );
+    let findings: serde_json::Value =
+        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"));
+    let recorded = &findings["final_track"];
+    let settled = &report["track"];
+    for side in ["left", "right"] {
+        for key in ["tension_n", "shoe_ground_force_n"] {
+            let a = recorded[side][key].as_array().unwrap();
+            let b = settled[key][side].as_array().unwrap();
+            assert_eq!(a.len(), b.len(), "{side} {key}");
+            assert!(!a.is_empty(), "{side} {key}");
+            for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+                assert!(
+                    (x - y).abs() <= 1e-9 * y.abs().max(1.0),
+                    "{side} {key}[{i}]: recorded {x}, settle JSON {y}"
+                );
+            }
+        }
+        let (x, y) = (
+            recorded[side]["tensioner_force_n"].as_f64().unwrap(),
+            settled["tensioner_force_n"][side].as_f64().unwrap(),
+        );
+        assert!((x - y).abs() <= 1e-9 * y.abs(), "{side}: {x} vs {y}");
+    }
 }

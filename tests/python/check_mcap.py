@@ -72,6 +72,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("path")
     parser.add_argument("--expect-status", choices=["complete", "interrupted", "failed"])
+    parser.add_argument("--expect-track", action="store_true",
+                        help="the run had its track: require the /track series")
     parser.add_argument("--json", action="store_true", help="print the findings as JSON")
     args = parser.parse_args()
     path = args.path
@@ -112,6 +114,10 @@ def main():
             fail(f"topic {topic} missing (topics: {sorted(counts)})")
         if schemas[topic] != schema_name:
             fail(f"topic {topic}: schema {schemas[topic]}, expected {schema_name}")
+    if args.expect_track and "/track" not in counts:
+        fail(f"topic /track missing (topics: {sorted(counts)})")
+    if "/track" in counts and schemas["/track"] != "tracksim.Track":
+        fail(f"topic /track: schema {schemas['/track']}, expected tracksim.Track")
     for name in ["scene", "solver", "tracksim", "result"]:
         if name not in metadata:
             fail(f"metadata record `{name}` missing (records: {sorted(metadata)})")
@@ -147,6 +153,13 @@ def main():
         "final_loads_n": loads,
         "tracksim_version": metadata["tracksim"].get("tracksim_version"),
     }
+    if "/track" in last:
+        track = last["/track"]
+        findings["final_track"] = {
+            side: {k: track[side][k] for k in ("tension_n", "shoe_ground_force_n",
+                                               "tensioner_force_n")}
+            for side in ("left", "right")
+        }
     if args.json:
         print(json.dumps(findings, indent=1))
     else:

@@ -59,6 +59,7 @@ fn main() {
     );
     let mut best = vec![f64::INFINITY; configs.len()];
     let mut in_record = vec![f64::INFINITY; configs.len()];
+    let mut in_finish = vec![f64::INFINITY; configs.len()];
     let mut size = vec![0u64; configs.len()];
     for _ in 0..7 {
         for (i, (_, opts)) in configs.iter().enumerate() {
@@ -75,22 +76,27 @@ fn main() {
                     acc += t.elapsed().as_secs_f64();
                 }
             }
+            in_record[i] = in_record[i].min(acc);
             if let Some(r) = rec {
                 let t = Instant::now();
                 size[i] = std::fs::metadata(r.finish(&()).unwrap()).unwrap().len();
-                acc += t.elapsed().as_secs_f64();
+                in_finish[i] = in_finish[i].min(t.elapsed().as_secs_f64());
             }
-            in_record[i] = in_record[i].min(acc);
             best[i] = best[i].min(t.elapsed().as_secs_f64());
         }
     }
     for (i, (name, _)) in configs.iter().enumerate() {
         println!(
-            "{name:40} {:7.1} ms  {:+6.1} %  {:6.2} MB  in record+finish {:5.1} ms",
+            "{name:40} {:7.1} ms  {:+6.1} %  {:6.2} MB  in record {:5.1} ms  in finish {:5.1} ms",
             best[i] * 1e3,
             (best[i] / best[0] - 1.0) * 100.0,
             size[i] as f64 / 1e6,
-            in_record[i] * 1e3
+            in_record[i] * 1e3,
+            if in_finish[i].is_finite() {
+                in_finish[i] * 1e3
+            } else {
+                0.0
+            }
         );
     }
     let sim = Simulation::new(&scene, &SimOptions::default()).unwrap();

@@ -9,7 +9,7 @@ use foxglove::messages::{
     SceneEntity, SceneUpdate, Timestamp, Vector3 as FgVector3,
 };
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
-use tracksim_sim::{BodyKind, BodyShape, BodyView, Simulation};
+use tracksim_sim::{BodyKind, BodyShape, Simulation};
 
 /// The fixed root frame.
 pub const WORLD_FRAME: &str = "world";
@@ -205,24 +205,22 @@ pub(crate) fn scene_update(sim: &Simulation, ns: u64) -> SceneUpdate {
     }
 }
 
-/// Every body's pose relative to its parent frame, at `ns`. `parents[i]` is the parent of the
-/// i-th body of `sim.bodies()`, as an index into the bodies (`None`: `world`).
+/// Every body's pose relative to its parent frame, at `ns`, from the bodies' world poses (in the
+/// order of `sim.bodies()`). `parents[i]` is the parent of the i-th body, as an index into the
+/// bodies (`None`: `world`).
 pub(crate) fn frame_transforms(
-    sim: &Simulation,
+    poses: &[Isometry3<f64>],
     parents: &[Option<usize>],
     names: &[String],
     ns: u64,
-    scratch: &mut Vec<Isometry3<f64>>,
 ) -> FrameTransforms {
-    scratch.clear();
-    scratch.extend(sim.bodies().map(|b: BodyView<'_>| b.pose));
     let ts = timestamp(ns);
-    let transforms = scratch
+    let transforms = poses
         .iter()
         .enumerate()
         .map(|(i, pose)| {
             let (parent, local) = match parents.get(i).copied().flatten() {
-                Some(p) => (names[p].clone(), scratch[p].inverse() * pose),
+                Some(p) => (names[p].clone(), poses[p].inverse() * pose),
                 None => (WORLD_FRAME.to_string(), *pose),
             };
             FrameTransform {

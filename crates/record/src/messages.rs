@@ -18,6 +18,8 @@ pub const TOPIC_STATIONS: &str = "/stations";
 pub const TOPIC_HULL: &str = "/hull";
 /// Topic of the ground-reaction series ([`GroundMsg`]).
 pub const TOPIC_GROUND: &str = "/ground";
+/// Topic of the track series ([`TrackMsg`]), when the vehicle runs on its track.
+pub const TOPIC_TRACK: &str = "/track";
 /// Topic of the run result, one message at the end ([`ResultMsg`]).
 pub const TOPIC_RESULT: &str = "/result";
 /// Topic of the bodies' geometry (`foxglove.SceneUpdate`), one message at the first record.
@@ -101,6 +103,41 @@ pub struct GroundMsg {
     pub reaction_error_rel: f64,
 }
 
+/// One side's track sensors at one time (see `tracksim_sim::TrackSideReport`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackSideSample {
+    /// Tensioner spring force (outwards), N.
+    pub tensioner_force_n: f64,
+    /// Tensioner extension from the nominal idler position (outwards), m.
+    pub tensioner_travel_m: f64,
+    /// Top-strand tension from the tensioner's force balance on the idler, N; `None` (null)
+    /// while no shoe touches the idler.
+    pub idler_balance_tension_n: Option<f64>,
+    /// Largest pin separation, m.
+    pub max_pin_gap_m: f64,
+    /// Sum of the shoes' ground normal forces, N.
+    pub ground_force_n: f64,
+    /// Tension at each pin along the loop, N (pin `2k`: shoe `k+1` to its connector).
+    pub tension_n: Vec<f64>,
+    /// Ground normal force on each shoe, N.
+    pub shoe_ground_force_n: Vec<f64>,
+    /// Mean pressure of each shoe's pad on the ground, Pa.
+    pub shoe_pressure_pa: Vec<f64>,
+}
+
+/// Both tracks, on [`TOPIC_TRACK`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrackMsg {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Deepest contact penetration in the world, m.
+    pub max_penetration_m: f64,
+    /// Left track.
+    pub left: TrackSideSample,
+    /// Right track.
+    pub right: TrackSideSample,
+}
+
 /// The end of a run, on [`TOPIC_RESULT`] (also in the `result` metadata record).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ResultMsg {
@@ -110,7 +147,8 @@ pub struct ResultMsg {
     pub status: String,
     /// Why a run did not complete (empty when complete).
     pub reason: String,
-    /// The caller's summary (a `SettleReport`, the `settle --json` object, …; null if none).
+    /// The caller's summary (a `SettleReport`, the `settle --json` object, …; null if none;
+    /// any other JSON value is wrapped as `{"value": …}`).
     pub summary: Value,
 }
 
@@ -196,6 +234,45 @@ impl Series for GroundMsg {
     }
 }
 
+impl Series for TrackMsg {
+    const TOPIC: &'static str = TOPIC_TRACK;
+    const SCHEMA_NAME: &'static str = "tracksim.Track";
+    fn json_schema() -> Value {
+        let array = |description: &str| json!({"type": "array", "items": {"type": "number"}, "description": description});
+        let side = json!({
+            "type": "object",
+            "properties": {
+                "tensioner_force_n": number("tensioner spring force (outwards), N"),
+                "tensioner_travel_m": number("tensioner extension from nominal (outwards), m"),
+                "idler_balance_tension_n": {
+                    "type": ["number", "null"],
+                    "description": "top-strand tension from the idler's balance, N (null while no shoe touches the idler)"
+                },
+                "max_pin_gap_m": number("largest pin separation, m"),
+                "ground_force_n": number("sum of the shoes' ground normal forces, N"),
+                "tension_n": array("tension at each pin along the loop, N"),
+                "shoe_ground_force_n": array("ground normal force on each shoe, N"),
+                "shoe_pressure_pa": array("mean pad pressure of each shoe, Pa")
+            },
+            "required": ["tensioner_force_n", "tensioner_travel_m", "idler_balance_tension_n",
+                         "max_pin_gap_m", "ground_force_n", "tension_n", "shoe_ground_force_n",
+                         "shoe_pressure_pa"]
+        });
+        json!({
+            "$schema": "https://json-schema.org/draft/2020-12/schema",
+            "title": Self::SCHEMA_NAME,
+            "type": "object",
+            "properties": {
+                "time_s": number("simulated time, s"),
+                "max_penetration_m": number("deepest contact penetration, m"),
+                "left": side,
+                "right": side
+            },
+            "required": ["time_s", "max_penetration_m", "left", "right"]
+        })
+    }
+}
+
 impl Series for ResultMsg {
     const TOPIC: &'static str = TOPIC_RESULT;
     const SCHEMA_NAME: &'static str = "tracksim.Result";
@@ -208,7 +285,10 @@ impl Series for ResultMsg {
                 "time_s": number("simulated time at the end, s"),
                 "status": {"type": "string", "enum": ["complete", "interrupted", "failed"]},
                 "reason": {"type": "string"},
-                "summary": {"description": "the run's summary (settle report), or null"}
+                "summary": {
+                    "type": ["object", "null"],
+                    "description": "the run's summary (settle report), or null"
+                }
             },
             "required": ["time_s", "status", "reason", "summary"]
         })
@@ -266,5 +346,33 @@ impl GroundMsg {
             weight_n: w,
             reaction_error_rel: r / w - 1.0,
         }
+    }
+}
+
+impl TrackSideSample {
+    fn from_report(r: tracksim_sim::TrackSideReport) -> TrackSideSample {
+        TrackSideSample {
+            tensioner_force_n: r.tensioner_force_n,
+            tensioner_travel_m: r.tensioner_travel_m,
+            idler_balance_tension_n: Some(r.idler_balance_tension_n).filter(|t| t.is_finite()),
+            max_pin_gap_m: r.max_pin_gap_m,
+            ground_force_n: r.ground_force_n,
+            tension_n: r.tension_n,
+            shoe_ground_force_n: r.shoe_ground_force_n,
+            shoe_pressure_pa: r.shoe_pressure_pa,
+        }
+    }
+}
+
+impl TrackMsg {
+    /// The tracks of `sim` now (`None` without a track).
+    pub fn from_sim(sim: &Simulation) -> Option<TrackMsg> {
+        let [left, right] = sim.track_sides()?;
+        Some(TrackMsg {
+            time_s: sim.time_s(),
+            max_penetration_m: sim.max_penetration_m(),
+            left: TrackSideSample::from_report(left),
+            right: TrackSideSample::from_report(right),
+        })
     }
 }

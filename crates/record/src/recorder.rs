@@ -6,6 +6,8 @@ use std::io::{BufWriter, Write};
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
 
 use foxglove::messages::{FrameTransforms, SceneUpdate};
 use foxglove::{Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, RawChannel};
@@ -16,7 +18,9 @@ use tracksim_sim::Simulation;
 
 use crate::RecordError;
 use crate::geometry;
-use crate::messages::{GroundMsg, HullMsg, ResultMsg, Series, StationsMsg, TOPIC_SCENE, TOPIC_TF};
+use crate::messages::{
+    GroundMsg, HullMsg, ResultMsg, Series, StationsMsg, TOPIC_SCENE, TOPIC_TF, TrackMsg,
+};
 
 /// Metadata record with the scene file (`path`, `text`).
 pub const METADATA_SCENE: &str = "scene";
@@ -183,13 +187,182 @@ impl Sampler {
     }
 }
 
-/// Bodies' frame tree, fixed at the first record.
-struct Tree {
+/// What the stepping thread hands to the writer thread: plain data, so that encoding (JSON,
+/// protobuf) and zstd compression run beside the solver, not in its way.
+enum Packet {
+    /// The first record: the bodies' geometry and frame tree.
+    Start {
+        ns: u64,
+        scene: Box<SceneUpdate>,
+        names: Vec<String>,
+        parents: Vec<Option<usize>>,
+        track: bool,
+    },
+    /// The plot series at one time.
+    Series {
+        ns: u64,
+        stations: StationsMsg,
+        hull: HullMsg,
+        ground: GroundMsg,
+        track: Option<Box<TrackMsg>>,
+    },
+    /// The bodies' world poses at one time, in the order of `names`.
+    Frame { ns: u64, poses: Vec<Isometry3<f64>> },
+    /// The end: the result message and the closing metadata.
+    Finish {
+        ns: u64,
+        result: Box<ResultMsg>,
+        summary_json: String,
+        info: BTreeMap<String, String>,
+    },
+}
+
+/// Packets in flight at most; the stepping thread waits when the writer is this far behind.
+const QUEUE_PACKETS: usize = 1024;
+
+/// The writing half of a recording, owned by the writer thread.
+struct Sink {
+    file: PathBuf,
+    // Field order matters on drop: the writer before the context.
+    writer: Option<McapWriterHandle<BufWriter<File>>>,
+    scene_channel: Channel<SceneUpdate>,
+    tf_channel: Channel<FrameTransforms>,
+    stations: JsonChannel<StationsMsg>,
+    hull: JsonChannel<HullMsg>,
+    ground: JsonChannel<GroundMsg>,
+    track: Option<JsonChannel<TrackMsg>>,
+    result: JsonChannel<ResultMsg>,
+    context: Arc<Context>,
     names: Vec<String>,
     parents: Vec<Option<usize>>,
+    buf: Vec<u8>,
+}
+
+impl Sink {
+    /// Write packets until `Finish` (then close the file) or until the recorder is dropped
+    /// (then delete it). On an error the file is deleted and the error returned.
+    fn run(mut self, packets: Receiver<Packet>) -> Result<(), RecordError> {
+        let mut done = false;
+        let written = (|| {
+            for packet in packets.iter() {
+                if self.write(packet)? {
+                    done = true;
+                    break;
+                }
+            }
+            Ok(())
+        })();
+        if written.is_err() || !done {
+            self.discard();
+        }
+        written
+    }
+
+    /// Write one packet; true once the file is closed.
+    fn write(&mut self, packet: Packet) -> Result<bool, RecordError> {
+        let file = &self.file;
+        match packet {
+            Packet::Start {
+                ns,
+                scene,
+                names,
+                parents,
+                track,
+            } => {
+                if track {
+                    self.track = Some(JsonChannel::new(&self.context, file)?);
+                }
+                self.scene_channel.log_with_time(&*scene, ns);
+                self.names = names;
+                self.parents = parents;
+            }
+            Packet::Series {
+                ns,
+                stations,
+                hull,
+                ground,
+                track,
+            } => {
+                let buf = &mut self.buf;
+                self.stations.log(&stations, ns, buf, file)?;
+                self.hull.log(&hull, ns, buf, file)?;
+                self.ground.log(&ground, ns, buf, file)?;
+                if let (Some(channel), Some(msg)) = (&self.track, track) {
+                    channel.log(&msg, ns, buf, file)?;
+                }
+            }
+            Packet::Frame { ns, poses } => {
+                let msg = geometry::frame_transforms(&poses, &self.parents, &self.names, ns);
+                self.tf_channel.log_with_time(&msg, ns);
+            }
+            Packet::Finish {
+                ns,
+                result,
+                summary_json,
+                info,
+            } => {
+                self.result.log(&result, ns, &mut self.buf, file)?;
+                self.close(&result.status, &result.reason, summary_json, info)?;
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    fn close(
+        &mut self,
+        status: &str,
+        reason: &str,
+        summary_json: String,
+        info: BTreeMap<String, String>,
+    ) -> Result<(), RecordError> {
+        let file = &self.file;
+        let mcap_err = |source| RecordError::Mcap {
+            file: file.clone(),
+            source,
+        };
+        let writer = self.writer.take().expect("writer open until closed");
+        writer
+            .write_metadata(METADATA_TRACKSIM, info)
+            .map_err(mcap_err)?;
+        writer
+            .write_metadata(
+                METADATA_RESULT,
+                BTreeMap::from([
+                    ("status".to_string(), status.to_string()),
+                    ("reason".to_string(), reason.to_string()),
+                    ("summary_json".to_string(), summary_json),
+                ]),
+            )
+            .map_err(mcap_err)?;
+        let buffered = writer.close().map_err(mcap_err)?;
+        let f = buffered.into_inner().map_err(|e| RecordError::Io {
+            file: file.clone(),
+            what: "flushing the recording",
+            source: e.into_error(),
+        })?;
+        f.sync_all().map_err(|source| RecordError::Io {
+            file: file.clone(),
+            what: "syncing the recording to disk",
+            source,
+        })
+    }
+
+    fn discard(&mut self) {
+        if let Some(w) = self.writer.take()
+            && let Ok(mut b) = w.close()
+        {
+            let _ = b.flush();
+        }
+        let _ = std::fs::remove_file(&self.file);
+    }
 }
 
 /// Records one simulation to one MCAP file.
+///
+/// The calling thread only samples the simulation (poses, sensor values); a writer thread of
+/// the recorder encodes, compresses and writes. Packets queue in order, so log times in the file
+/// are the order of the `record` calls.
 ///
 /// ```no_run
 /// use tracksim_record::{Recorder, RecorderOptions};
@@ -209,20 +382,11 @@ pub struct Recorder {
     final_path: PathBuf,
     temp_path: PathBuf,
     options: RecorderOptions,
-    // Field order matters on drop: the writer before the context.
-    writer: Option<McapWriterHandle<BufWriter<File>>>,
-    scene_channel: Channel<SceneUpdate>,
-    tf_channel: Channel<FrameTransforms>,
-    stations: JsonChannel<StationsMsg>,
-    hull: JsonChannel<HullMsg>,
-    ground: JsonChannel<GroundMsg>,
-    result: JsonChannel<ResultMsg>,
-    _context: Arc<Context>,
+    packets: Option<SyncSender<Packet>>,
+    writer_thread: Option<JoinHandle<Result<(), RecordError>>>,
     frames: Sampler,
     series: Sampler,
-    tree: Option<Tree>,
-    scratch: Vec<Isometry3<f64>>,
-    buf: Vec<u8>,
+    started: bool,
     last_ns: Option<u64>,
     last_frame_ns: Option<u64>,
     frame_count: u64,
@@ -282,82 +446,30 @@ impl Recorder {
             what: "creating the temporary recording file",
             source,
         })?;
-        let context = Context::new();
-        let write_options = McapWriteOptions::new()
-            .compression(Some(McapCompression::Zstd))
-            .chunk_size(Some(options.chunk_size_bytes))
-            .compression_level(options.zstd_level)
-            .compression_threads(0)
-            .profile("");
-        let mcap_err = |source| RecordError::Mcap {
-            file: temp_path.clone(),
-            source,
+        let sink = match open_sink(&temp_path, file, scene, &options) {
+            Ok(sink) => sink,
+            Err(e) => {
+                let _ = std::fs::remove_file(&temp_path);
+                return Err(e);
+            }
         };
-        let writer = context
-            .mcap_writer_with_options(write_options)
-            .create(BufWriter::with_capacity(1 << 20, file))
-            .map_err(mcap_err)?;
-        let scene_channel = context.channel_builder(TOPIC_SCENE).build::<SceneUpdate>();
-        let tf_channel = context.channel_builder(TOPIC_TF).build::<FrameTransforms>();
-        let stations = JsonChannel::new(&context, &temp_path)?;
-        let hull = JsonChannel::new(&context, &temp_path)?;
-        let ground = JsonChannel::new(&context, &temp_path)?;
-        let result = JsonChannel::new(&context, &temp_path)?;
-
-        let s = &scene.solver;
-        let mut solver = BTreeMap::new();
-        for (k, v) in [
-            ("dt_s", s.dt_s.to_string()),
-            ("substeps", s.substeps.to_string()),
-            (
-                "internal_pgs_iterations",
-                s.internal_pgs_iterations.to_string(),
-            ),
-            ("warmstart_joints", s.warmstart_joints.to_string()),
-            (
-                "contact_natural_frequency_hz",
-                s.contact_natural_frequency_hz.to_string(),
-            ),
-            ("contact_damping_ratio", s.contact_damping_ratio.to_string()),
-            ("scene_threads", s.threads.to_string()),
-            (
-                "gravity_mps2",
-                tracksim_suspension::STANDARD_GRAVITY_MPS2.to_string(),
-            ),
-            ("engine", "rapier3d-f64 0.36".to_string()),
-        ] {
-            solver.insert(k.to_string(), v);
-        }
-        writer
-            .write_metadata(
-                METADATA_SCENE,
-                BTreeMap::from([
-                    ("name".to_string(), scene.name.clone()),
-                    ("path".to_string(), scene.source.path.clone()),
-                    ("text".to_string(), scene.source.text.clone()),
-                ]),
-            )
-            .map_err(mcap_err)?;
-        writer
-            .write_metadata(METADATA_SOLVER, solver)
-            .map_err(mcap_err)?;
-
+        let (packets, queue) = sync_channel(QUEUE_PACKETS);
+        let writer_thread = std::thread::Builder::new()
+            .name("tracksim-record".into())
+            .spawn(move || sink.run(queue))
+            .map_err(|source| RecordError::Io {
+                file: temp_path.clone(),
+                what: "starting the recording's writer thread",
+                source,
+            })?;
         Ok(Recorder {
             final_path,
             options,
-            writer: Some(writer),
-            scene_channel,
-            tf_channel,
-            stations,
-            hull,
-            ground,
-            result,
-            _context: context,
+            packets: Some(packets),
+            writer_thread: Some(writer_thread),
             frames: Sampler::new(Some(options.rate_hz)),
             series: Sampler::new(options.series_rate_hz),
-            tree: None,
-            scratch: Vec::new(),
-            buf: Vec::with_capacity(4096),
+            started: false,
             last_ns: None,
             last_frame_ns: None,
             frame_count: 0,
@@ -394,7 +506,7 @@ impl Recorder {
             self.write_series(sim, ns)?;
         }
         if self.frames.due(ns) {
-            self.write_frame(sim, ns);
+            self.write_frame(sim, ns)?;
         }
         Ok(())
     }
@@ -408,9 +520,42 @@ impl Recorder {
             self.write_series(sim, ns)?;
         }
         if self.last_frame_ns != Some(ns) {
-            self.write_frame(sim, ns);
+            self.write_frame(sim, ns)?;
         }
         Ok(())
+    }
+
+    /// Hand a packet to the writer thread. If the writer stopped on an error, that error.
+    fn send(&mut self, packet: Packet) -> Result<(), RecordError> {
+        let sent = match &self.packets {
+            Some(tx) => tx.send(packet).is_ok(),
+            None => false,
+        };
+        if sent {
+            return Ok(());
+        }
+        self.packets = None;
+        Err(self
+            .join_writer()
+            .err()
+            .unwrap_or_else(|| RecordError::Invalid {
+                file: self.temp_path.clone(),
+                message: "the recording's writer thread has stopped".into(),
+            }))
+    }
+
+    /// Wait for the writer thread to end and take its result.
+    fn join_writer(&mut self) -> Result<(), RecordError> {
+        match self.writer_thread.take() {
+            Some(handle) => handle.join().unwrap_or_else(|_| {
+                let _ = std::fs::remove_file(&self.temp_path);
+                Err(RecordError::Invalid {
+                    file: self.temp_path.clone(),
+                    message: "the recording's writer thread panicked".into(),
+                })
+            }),
+            None => Ok(()),
+        }
     }
 
     fn advance(&mut self, sim: &Simulation) -> Result<u64, RecordError> {
@@ -424,14 +569,14 @@ impl Recorder {
                 now_s: sim.time_s(),
             });
         }
-        if self.tree.is_none() {
-            self.start(sim, ns);
+        if !self.started {
+            self.start(sim, ns)?;
         }
         self.last_ns = Some(ns);
         Ok(ns)
     }
 
-    fn start(&mut self, sim: &Simulation, ns: u64) {
+    fn start(&mut self, sim: &Simulation, ns: u64) -> Result<(), RecordError> {
         let bodies: Vec<_> = sim.bodies().map(|b| (b.name.to_string(), b.kind)).collect();
         let names: Vec<String> = bodies.iter().map(|(n, _)| n.clone()).collect();
         let parents = bodies
@@ -441,9 +586,14 @@ impl Recorder {
                 names.iter().position(|m| *m == p)
             })
             .collect();
-        self.scene_channel
-            .log_with_time(&geometry::scene_update(sim, ns), ns);
-        self.tree = Some(Tree { names, parents });
+        self.started = true;
+        self.send(Packet::Start {
+            ns,
+            scene: Box::new(geometry::scene_update(sim, ns)),
+            names,
+            parents,
+            track: sim.has_track(),
+        })?;
         let info = &mut self.run_info;
         info.insert("start_time_s".into(), sim.time_s().to_string());
         info.insert("dt_s".into(), sim.dt_s().to_string());
@@ -459,27 +609,27 @@ impl Recorder {
             .into(),
         );
         info.insert("aids_enabled".into(), sim.aids().enabled.to_string());
+        Ok(())
     }
 
     fn write_series(&mut self, sim: &Simulation, ns: u64) -> Result<(), RecordError> {
-        let file = &self.temp_path;
-        self.stations
-            .log(&StationsMsg::from_sim(sim), ns, &mut self.buf, file)?;
-        self.hull
-            .log(&HullMsg::from_sim(sim), ns, &mut self.buf, file)?;
-        self.ground
-            .log(&GroundMsg::from_sim(sim), ns, &mut self.buf, file)?;
+        self.send(Packet::Series {
+            ns,
+            stations: StationsMsg::from_sim(sim),
+            hull: HullMsg::from_sim(sim),
+            ground: GroundMsg::from_sim(sim),
+            track: TrackMsg::from_sim(sim).map(Box::new),
+        })?;
         self.series_count += 1;
         Ok(())
     }
 
-    fn write_frame(&mut self, sim: &Simulation, ns: u64) {
-        let tree = self.tree.as_ref().expect("tree built at the first record");
-        let msg =
-            geometry::frame_transforms(sim, &tree.parents, &tree.names, ns, &mut self.scratch);
-        self.tf_channel.log_with_time(&msg, ns);
+    fn write_frame(&mut self, sim: &Simulation, ns: u64) -> Result<(), RecordError> {
+        let poses = sim.bodies().map(|b| b.pose).collect();
+        self.send(Packet::Frame { ns, poses })?;
         self.last_frame_ns = Some(ns);
         self.frame_count += 1;
+        Ok(())
     }
 
     /// Finish a complete run: write `summary` (a `SettleReport`, the `settle --json` object, …)
@@ -503,26 +653,19 @@ impl Recorder {
         summary: &impl Serialize,
     ) -> Result<PathBuf, RecordError> {
         let file = self.temp_path.clone();
-        let summary = serde_json::to_value(summary).map_err(|source| RecordError::Json {
+        let json_err = |source| RecordError::Json {
             file: file.clone(),
             what: "the run summary",
             source,
-        })?;
+        };
+        let summary = match serde_json::to_value(summary).map_err(json_err)? {
+            v @ (serde_json::Value::Object(_) | serde_json::Value::Null) => v,
+            // The schema says object or null (viewers need a type): wrap anything else.
+            other => serde_json::json!({ "value": other }),
+        };
+        let summary_json = serde_json::to_string(&summary).map_err(json_err)?;
         let ns = self.last_ns.unwrap_or(0);
         let end_time_s = ns as f64 * 1e-9;
-        let result = ResultMsg {
-            time_s: end_time_s,
-            status: status.as_str().into(),
-            reason: status.reason(),
-            summary,
-        };
-        self.result.log(&result, ns, &mut self.buf, &file)?;
-        let summary_json =
-            serde_json::to_string(&result.summary).map_err(|source| RecordError::Json {
-                file: file.clone(),
-                what: "the run summary",
-                source,
-            })?;
         let mut info = std::mem::take(&mut self.run_info);
         for (k, v) in [
             ("tracksim_version", TRACKSIM_VERSION.to_string()),
@@ -542,42 +685,20 @@ impl Recorder {
         ] {
             info.insert(k.to_string(), v);
         }
-        let writer = self.writer.take().expect("writer open until finished");
-        let mcap_err = |source| RecordError::Mcap {
-            file: file.clone(),
-            source,
+        let result = ResultMsg {
+            time_s: end_time_s,
+            status: status.as_str().into(),
+            reason: status.reason(),
+            summary,
         };
-        let closed = (|| {
-            writer
-                .write_metadata(METADATA_TRACKSIM, info)
-                .map_err(mcap_err)?;
-            writer
-                .write_metadata(
-                    METADATA_RESULT,
-                    BTreeMap::from([
-                        ("status".to_string(), status.as_str().to_string()),
-                        ("reason".to_string(), status.reason()),
-                        ("summary_json".to_string(), summary_json),
-                    ]),
-                )
-                .map_err(mcap_err)?;
-            let buffered = writer.close().map_err(mcap_err)?;
-            let f = buffered.into_inner().map_err(|e| RecordError::Io {
-                file: file.clone(),
-                what: "flushing the recording",
-                source: e.into_error(),
-            })?;
-            f.sync_all().map_err(|source| RecordError::Io {
-                file: file.clone(),
-                what: "syncing the recording to disk",
-                source,
-            })?;
-            Ok(())
-        })();
-        if let Err(e) = closed {
-            let _ = std::fs::remove_file(&file);
-            return Err(e);
-        }
+        self.send(Packet::Finish {
+            ns,
+            result: Box::new(result),
+            summary_json,
+            info,
+        })?;
+        self.packets = None;
+        self.join_writer()?;
         if let Err(source) = std::fs::rename(&file, &self.final_path) {
             let _ = std::fs::remove_file(&file);
             return Err(RecordError::Io {
@@ -591,22 +712,98 @@ impl Recorder {
 
     /// Give up the recording: close and delete the temporary file (dropping the recorder does
     /// the same).
-    pub fn abandon(mut self) {
-        self.discard();
-    }
-
-    fn discard(&mut self) {
-        if let Some(w) = self.writer.take() {
-            if let Ok(mut b) = w.close() {
-                let _ = b.flush();
-            }
-            let _ = std::fs::remove_file(&self.temp_path);
-        }
-    }
+    pub fn abandon(self) {}
 }
 
 impl Drop for Recorder {
+    /// An unfinished recorder's writer sees the queue close without `Finish` and deletes the
+    /// temporary file; wait for it, so the file is gone when the recorder is.
     fn drop(&mut self) {
-        self.discard();
+        self.packets = None;
+        let _ = self.join_writer();
     }
+}
+
+/// The MCAP writer with the `scene` and `solver` metadata written, and every channel but the
+/// track's (made at the first record, when it is known whether the vehicle has its track).
+fn open_sink(
+    temp_path: &Path,
+    file: File,
+    scene: &Scene,
+    options: &RecorderOptions,
+) -> Result<Sink, RecordError> {
+    let context = Context::new();
+    let write_options = McapWriteOptions::new()
+        .compression(Some(McapCompression::Zstd))
+        .chunk_size(Some(options.chunk_size_bytes))
+        .compression_level(options.zstd_level)
+        .compression_threads(0)
+        .profile("");
+    let mcap_err = |source| RecordError::Mcap {
+        file: temp_path.to_path_buf(),
+        source,
+    };
+    let writer = context
+        .mcap_writer_with_options(write_options)
+        .create(BufWriter::with_capacity(1 << 20, file))
+        .map_err(mcap_err)?;
+    let scene_channel = context.channel_builder(TOPIC_SCENE).build::<SceneUpdate>();
+    let tf_channel = context.channel_builder(TOPIC_TF).build::<FrameTransforms>();
+    let stations = JsonChannel::new(&context, temp_path)?;
+    let hull = JsonChannel::new(&context, temp_path)?;
+    let ground = JsonChannel::new(&context, temp_path)?;
+    let result = JsonChannel::new(&context, temp_path)?;
+
+    let s = &scene.solver;
+    let mut solver = BTreeMap::new();
+    for (k, v) in [
+        ("dt_s", s.dt_s.to_string()),
+        ("substeps", s.substeps.to_string()),
+        (
+            "internal_pgs_iterations",
+            s.internal_pgs_iterations.to_string(),
+        ),
+        ("warmstart_joints", s.warmstart_joints.to_string()),
+        (
+            "contact_natural_frequency_hz",
+            s.contact_natural_frequency_hz.to_string(),
+        ),
+        ("contact_damping_ratio", s.contact_damping_ratio.to_string()),
+        ("scene_threads", s.threads.to_string()),
+        (
+            "gravity_mps2",
+            tracksim_suspension::STANDARD_GRAVITY_MPS2.to_string(),
+        ),
+        ("engine", "rapier3d-f64 0.36".to_string()),
+    ] {
+        solver.insert(k.to_string(), v);
+    }
+    writer
+        .write_metadata(
+            METADATA_SCENE,
+            BTreeMap::from([
+                ("name".to_string(), scene.name.clone()),
+                ("path".to_string(), scene.source.path.clone()),
+                ("text".to_string(), scene.source.text.clone()),
+            ]),
+        )
+        .map_err(mcap_err)?;
+    writer
+        .write_metadata(METADATA_SOLVER, solver)
+        .map_err(mcap_err)?;
+    Ok(Sink {
+        file: temp_path.to_path_buf(),
+        writer: Some(writer),
+        scene_channel,
+        tf_channel,
+        stations,
+        hull,
+        ground,
+        track: None,
+        result,
+        context,
+        names: Vec::new(),
+        parents: Vec::new(),
+        buf: Vec::with_capacity(4096),
+    })
 }
