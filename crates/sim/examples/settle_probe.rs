@@ -1,0 +1,59 @@
+//! Diagnostic: settle a scene (with its track) with settling aids and solver steps overridden
+//! from the environment, and print the outcome. `HULLD` hull damping 1/s, `TRACKD` shoe damping
+//! 1/s, `ARMZ` arm damping ratio, `THREADS`.
+//! `cargo run --release -p tracksim-sim --example settle_probe -- scenes/paper-7wheel-torsion.toml`
+
+use std::time::Instant;
+
+fn env(name: &str) -> Option<f64> {
+    std::env::var(name).ok().map(|v| v.parse().expect(name))
+}
+
+fn main() {
+    let path = std::env::args()
+        .nth(1)
+        .unwrap_or("scenes/paper-7wheel-torsion.toml".into());
+    let scene = tracksim_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut opts = tracksim_sim::SimOptions {
+        // `START=statics`: from the analytic pose; otherwise the scene's (a drop by default).
+        initial_pose: std::env::var("START")
+            .is_ok_and(|v| v == "statics")
+            .then_some(tracksim_scene::InitialPose::Statics),
+        threads: env("THREADS").map(|t| t as u32),
+        ..Default::default()
+    };
+    if let Some(v) = env("HULLD") {
+        opts.aids.hull_linear_damping_per_s = v;
+        opts.aids.hull_angular_damping_per_s = v;
+    }
+    if let Some(v) = env("TRACKD") {
+        opts.aids.track_linear_damping_per_s = v;
+        opts.aids.track_angular_damping_per_s = v;
+    }
+    if let Some(v) = env("ARMZ") {
+        opts.aids.arm_damping_ratio = v;
+    }
+    let wall = Instant::now();
+    let mut sim = tracksim_sim::Simulation::new(&scene, &opts).unwrap_or_else(|e| panic!("{e}"));
+    let r = sim.settle(|_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    let d = &r.diagnostics;
+    println!(
+        "settled {} at {:.3} s sim, {} steps, {:.3} s wall ({:.3} incl. build) | hull {:.1e} m/s, drift {:.1e}, gap {:.3} mm, pen {:.3} mm, track {:.1e} m/s",
+        r.settled,
+        r.settle_sim_s,
+        r.steps,
+        r.wall_s,
+        wall.elapsed().as_secs_f64(),
+        d.max_hull_speed_mps,
+        d.load_drift_rel,
+        1e3 * d.max_pin_gap_m.unwrap_or(0.0),
+        1e3 * d.max_penetration_m.unwrap_or(0.0),
+        d.max_track_speed_mps.unwrap_or(0.0)
+    );
+    let loads: Vec<String> = r
+        .stations
+        .iter()
+        .map(|s| format!("{:.0}", s.load_n))
+        .collect();
+    println!("loads {}", loads.join(" "));
+}
