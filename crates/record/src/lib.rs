@@ -11,13 +11,15 @@
 //! | `/stations` | JSON, `tracksim.Stations` | every step: per station `load_n`, `beta_deg`, `spring_torque_nm`, … |
 //! | `/hull` | JSON, `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
 //! | `/ground` | JSON, `tracksim.Ground` | every step: `ground_reaction_n`, `weight_n`, `reaction_error_rel` |
+//! | `/track` | JSON, `tracksim.Track` | every step, with a track: per side the pin tensions, shoe ground forces and pressures, tensioner force and travel |
 //! | `/result` | JSON, `tracksim.Result` | once, at the end: `status` and the run's summary |
 //!
 //! Log times are the simulated time in ns (never decreasing). Metadata records: `scene` (the scene
 //! file's path and text), `solver` (solver settings), `tracksim` (version, status, rates, counts)
 //! and `result` (status and summary JSON). The file is written to a temporary name beside its path
 //! and renamed there by [`Recorder::finish`] / [`Recorder::finish_interrupted`]; a recorder
-//! dropped unfinished removes its temporary file. See `docs/recording.md`.
+//! dropped unfinished removes its temporary file. Encoding and compression run on a writer thread
+//! of the recorder; the caller's thread only samples the simulation. See `docs/recording.md`.
 
 #![warn(missing_docs)]
 
