@@ -110,8 +110,9 @@ pub struct TrackSideSample {
     pub tensioner_force_n: f64,
     /// Tensioner extension from the nominal idler position (outwards), m.
     pub tensioner_travel_m: f64,
-    /// Top-strand tension from the tensioner's force balance on the idler, N; `None` (null)
-    /// while no shoe touches the idler.
+    /// Top-strand tension from the tensioner's force balance on the idler, N; left out while no
+    /// shoe touches the idler.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub idler_balance_tension_n: Option<f64>,
     /// Largest pin separation, m.
     pub max_pin_gap_m: f64,
@@ -147,8 +148,8 @@ pub struct ResultMsg {
     pub status: String,
     /// Why a run did not complete (empty when complete).
     pub reason: String,
-    /// The caller's summary (a `SettleReport`, the `settle --json` object, …; null if none;
-    /// any other JSON value is wrapped as `{"value": …}`).
+    /// The caller's summary (a `SettleReport`, the `settle --json` object, …): always an object,
+    /// `{}` when there is none; any other JSON value is wrapped as `{"value": …}`.
     pub summary: Value,
 }
 
@@ -244,18 +245,14 @@ impl Series for TrackMsg {
             "properties": {
                 "tensioner_force_n": number("tensioner spring force (outwards), N"),
                 "tensioner_travel_m": number("tensioner extension from nominal (outwards), m"),
-                "idler_balance_tension_n": {
-                    "type": ["number", "null"],
-                    "description": "top-strand tension from the idler's balance, N (null while no shoe touches the idler)"
-                },
+                "idler_balance_tension_n": number("top-strand tension from the idler's balance, N (absent while no shoe touches the idler)"),
                 "max_pin_gap_m": number("largest pin separation, m"),
                 "ground_force_n": number("sum of the shoes' ground normal forces, N"),
                 "tension_n": array("tension at each pin along the loop, N"),
                 "shoe_ground_force_n": array("ground normal force on each shoe, N"),
                 "shoe_pressure_pa": array("mean pad pressure of each shoe, Pa")
             },
-            "required": ["tensioner_force_n", "tensioner_travel_m", "idler_balance_tension_n",
-                         "max_pin_gap_m", "ground_force_n", "tension_n", "shoe_ground_force_n",
+            "required": ["tensioner_force_n", "tensioner_travel_m", "max_pin_gap_m", "ground_force_n", "tension_n", "shoe_ground_force_n",
                          "shoe_pressure_pa"]
         });
         json!({
@@ -286,8 +283,11 @@ impl Series for ResultMsg {
                 "status": {"type": "string", "enum": ["complete", "interrupted", "failed"]},
                 "reason": {"type": "string"},
                 "summary": {
-                    "type": ["object", "null"],
-                    "description": "the run's summary (settle report), or null"
+                    "type": "object",
+                    "description": "the run's summary (settle report); {} when there is none",
+                    // Its keys are the caller's; viewers (Foxglove Studio) need `properties`.
+                    "properties": {},
+                    "additionalProperties": true
                 }
             },
             "required": ["time_s", "status", "reason", "summary"]

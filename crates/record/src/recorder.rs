@@ -641,7 +641,7 @@ impl Recorder {
 
     /// Finish a run stopped by the user (Ctrl-C): the same as [`Recorder::finish`], but the file
     /// says `interrupted` (in `/result` and in the `tracksim` and `result` metadata). `summary`
-    /// may be `&serde_json::Value::Null`.
+    /// may be `&serde_json::Value::Null` (recorded as `{}`).
     pub fn finish_interrupted(self, summary: &impl Serialize) -> Result<PathBuf, RecordError> {
         self.finish_with(RunStatus::Interrupted, summary)
     }
@@ -658,9 +658,10 @@ impl Recorder {
             what: "the run summary",
             source,
         };
+        // The schema says object (viewers need one type): none is `{}`, anything else wrapped.
         let summary = match serde_json::to_value(summary).map_err(json_err)? {
-            v @ (serde_json::Value::Object(_) | serde_json::Value::Null) => v,
-            // The schema says object or null (viewers need a type): wrap anything else.
+            v @ serde_json::Value::Object(_) => v,
+            serde_json::Value::Null => serde_json::json!({}),
             other => serde_json::json!({ "value": other }),
         };
         let summary_json = serde_json::to_string(&summary).map_err(json_err)?;

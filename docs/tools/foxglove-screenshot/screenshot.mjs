@@ -25,6 +25,8 @@ const { values: args } = parseArgs({
     chromium: { type: "string", default: "/usr/bin/chromium" },
     settle: { type: "string", default: "25" },
     "keep-open": { type: "boolean", default: false },
+    // Print the data source's problem list (schemas Studio cannot read, …) and exit 1 if any.
+    problems: { type: "boolean", default: false },
   },
 });
 if (!args.mcap) {
@@ -170,9 +172,27 @@ if ((await hint.count()) > 0) {
 }
 // The plots fill in as the player preloads the whole file in the background; give it time.
 await page.waitForTimeout(Number(args.settle) * 1000);
-await page.screenshot({ path: args.out });
-console.log(`wrote ${args.out} (time ${rfc3339})`);
+let problemCount = 0;
+if (args.problems) {
+  // The data source tab (first in the sidebar) lists them; open it unless it is open.
+  if ((await page.getByText("Problems").count()) === 0) {
+    await page.locator("[data-sidebar-key]").first().click();
+  }
+  await page.getByText("Problems").first().click();
+  await page.waitForTimeout(1000);
+  if ((await page.getByText("No problems found").count()) > 0) {
+    console.log("problems: none");
+  } else {
+    const items = await page.locator("text=/^Error|^Warning/").allInnerTexts();
+    problemCount = Math.max(items.length, 1);
+    for (const item of items) console.log(`problem: ${item}`);
+  }
+} else {
+  await page.screenshot({ path: args.out });
+  console.log(`wrote ${args.out} (time ${rfc3339})`);
+}
 if (!args["keep-open"]) {
   await browser.close();
   server.close();
 }
+if (problemCount > 0) process.exitCode = 1;
