@@ -217,8 +217,11 @@ enum Packet {
     },
 }
 
-/// Packets in flight at most; the stepping thread waits when the writer is this far behind.
-const QUEUE_PACKETS: usize = 1024;
+/// Packets handed over at once: one wake-up of the writer per batch, not per step (measured on the
+/// loaded 2-core machine: a wake-up per packet cost the stepping thread more than encoding did).
+const BATCH_PACKETS: usize = 64;
+/// Batches in flight at most; the stepping thread waits when the writer is this far behind.
+const QUEUE_BATCHES: usize = 32;
 
 /// The writing half of a recording, owned by the writer thread.
 struct Sink {
@@ -241,13 +244,15 @@ struct Sink {
 impl Sink {
     /// Write packets until `Finish` (then close the file) or until the recorder is dropped
     /// (then delete it). On an error the file is deleted and the error returned.
-    fn run(mut self, packets: Receiver<Packet>) -> Result<(), RecordError> {
+    fn run(mut self, batches: Receiver<Vec<Packet>>) -> Result<(), RecordError> {
         let mut done = false;
         let written = (|| {
-            for packet in packets.iter() {
-                if self.write(packet)? {
-                    done = true;
-                    break;
+            'batches: for batch in batches.iter() {
+                for packet in batch {
+                    if self.write(packet)? {
+                        done = true;
+                        break 'batches;
+                    }
                 }
             }
             Ok(())
@@ -361,8 +366,8 @@ impl Sink {
 /// Records one simulation to one MCAP file.
 ///
 /// The calling thread only samples the simulation (poses, sensor values); a writer thread of
-/// the recorder encodes, compresses and writes. Packets queue in order, so log times in the file
-/// are the order of the `record` calls.
+/// the recorder encodes, compresses and writes. Packets queue in order (handed over in batches of
+/// 64), so log times in the file are the order of the `record` calls.
 ///
 /// ```no_run
 /// use tracksim_record::{Recorder, RecorderOptions};
@@ -382,7 +387,9 @@ pub struct Recorder {
     final_path: PathBuf,
     temp_path: PathBuf,
     options: RecorderOptions,
-    packets: Option<SyncSender<Packet>>,
+    packets: Option<SyncSender<Vec<Packet>>>,
+    /// Packets not yet handed over (up to [`BATCH_PACKETS`]).
+    pending: Vec<Packet>,
     writer_thread: Option<JoinHandle<Result<(), RecordError>>>,
     frames: Sampler,
     series: Sampler,
@@ -453,7 +460,7 @@ impl Recorder {
                 return Err(e);
             }
         };
-        let (packets, queue) = sync_channel(QUEUE_PACKETS);
+        let (packets, queue) = sync_channel(QUEUE_BATCHES);
         let writer_thread = std::thread::Builder::new()
             .name("tracksim-record".into())
             .spawn(move || sink.run(queue))
@@ -466,6 +473,7 @@ impl Recorder {
             final_path,
             options,
             packets: Some(packets),
+            pending: Vec::with_capacity(BATCH_PACKETS),
             writer_thread: Some(writer_thread),
             frames: Sampler::new(Some(options.rate_hz)),
             series: Sampler::new(options.series_rate_hz),
@@ -525,10 +533,21 @@ impl Recorder {
         Ok(())
     }
 
-    /// Hand a packet to the writer thread. If the writer stopped on an error, that error.
+    /// Queue a packet for the writer thread, handing the batch over when it is full. If the writer
+    /// stopped on an error, that error.
     fn send(&mut self, packet: Packet) -> Result<(), RecordError> {
+        self.pending.push(packet);
+        if self.pending.len() >= BATCH_PACKETS {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Hand the pending packets to the writer thread.
+    fn flush(&mut self) -> Result<(), RecordError> {
+        let batch = std::mem::replace(&mut self.pending, Vec::with_capacity(BATCH_PACKETS));
         let sent = match &self.packets {
-            Some(tx) => tx.send(packet).is_ok(),
+            Some(tx) => tx.send(batch).is_ok(),
             None => false,
         };
         if sent {
@@ -698,6 +717,7 @@ impl Recorder {
             summary_json,
             info,
         })?;
+        self.flush()?;
         self.packets = None;
         self.join_writer()?;
         if let Err(source) = std::fs::rename(&file, &self.final_path) {
