@@ -44,6 +44,10 @@ pub struct RecorderOptions {
     /// (every physics step: 120 Hz for the shipped scenes, about 0.12 MB per simulated second for
     /// 14 stations after compression).
     pub series_rate_hz: Option<f64>,
+    /// Rate of the track series (`/track`), Hz: per side every pin's tension and every shoe's
+    /// ground force, 50 times the stations' data, so at the 3D rate by default (a 10 s run of the
+    /// paper vehicle with its tracks: 12.3 MB; at every 1/240 s step it would be about 21 MB).
+    pub track_rate_hz: f64,
     /// zstd chunk size, bytes (MCAP's default: 768 KiB).
     pub chunk_size_bytes: u64,
     /// zstd level (1 = fastest … 19; 0 = zstd's default, 3). Default 1: measured as small as 3 on
@@ -57,6 +61,7 @@ impl Default for RecorderOptions {
         RecorderOptions {
             rate_hz: 50.0,
             series_rate_hz: None,
+            track_rate_hz: 50.0,
             chunk_size_bytes: 768 * 1024,
             zstd_level: 1,
         }
@@ -64,10 +69,11 @@ impl Default for RecorderOptions {
 }
 
 impl RecorderOptions {
-    /// The scene's `outputs.record_rate_hz` for 3D, the series at every step.
+    /// The scene's `outputs.record_rate_hz` for 3D and the track, the series at every step.
     pub fn from_scene(scene: &Scene) -> RecorderOptions {
         RecorderOptions {
             rate_hz: scene.outputs.record_rate_hz,
+            track_rate_hz: scene.outputs.record_rate_hz,
             ..RecorderOptions::default()
         }
     }
@@ -204,8 +210,9 @@ enum Packet {
         stations: StationsMsg,
         hull: HullMsg,
         ground: GroundMsg,
-        track: Option<Box<TrackMsg>>,
     },
+    /// The track series at one time.
+    Track { ns: u64, msg: Box<TrackMsg> },
     /// The bodies' world poses at one time, in the order of `names`.
     Frame { ns: u64, poses: Vec<Isometry3<f64>> },
     /// The end: the result message and the closing metadata.
@@ -286,14 +293,15 @@ impl Sink {
                 stations,
                 hull,
                 ground,
-                track,
             } => {
                 let buf = &mut self.buf;
                 self.stations.log(&stations, ns, buf, file)?;
                 self.hull.log(&hull, ns, buf, file)?;
                 self.ground.log(&ground, ns, buf, file)?;
-                if let (Some(channel), Some(msg)) = (&self.track, track) {
-                    channel.log(&msg, ns, buf, file)?;
+            }
+            Packet::Track { ns, msg } => {
+                if let Some(channel) = &self.track {
+                    channel.log(&msg, ns, &mut self.buf, file)?;
                 }
             }
             Packet::Frame { ns, poses } => {
@@ -393,9 +401,11 @@ pub struct Recorder {
     writer_thread: Option<JoinHandle<Result<(), RecordError>>>,
     frames: Sampler,
     series: Sampler,
+    track_samples: Sampler,
     started: bool,
     last_ns: Option<u64>,
     last_frame_ns: Option<u64>,
+    last_track_ns: Option<u64>,
     frame_count: u64,
     series_count: u64,
     run_info: BTreeMap<String, String>,
@@ -435,6 +445,12 @@ impl Recorder {
             return Err(invalid(format!(
                 "the 3D record rate must be a positive number of Hz, not {}",
                 options.rate_hz
+            )));
+        }
+        if !(options.track_rate_hz.is_finite() && options.track_rate_hz > 0.0) {
+            return Err(invalid(format!(
+                "the track record rate must be a positive number of Hz, not {}",
+                options.track_rate_hz
             )));
         }
         if let Some(r) = options.series_rate_hz
@@ -477,9 +493,11 @@ impl Recorder {
             writer_thread: Some(writer_thread),
             frames: Sampler::new(Some(options.rate_hz)),
             series: Sampler::new(options.series_rate_hz),
+            track_samples: Sampler::new(Some(options.track_rate_hz)),
             started: false,
             last_ns: None,
             last_frame_ns: None,
+            last_track_ns: None,
             frame_count: 0,
             series_count: 0,
             run_info: BTreeMap::new(),
@@ -513,6 +531,9 @@ impl Recorder {
         if self.series.due(ns) {
             self.write_series(sim, ns)?;
         }
+        if self.track_samples.due(ns) {
+            self.write_track(sim, ns)?;
+        }
         if self.frames.due(ns) {
             self.write_frame(sim, ns)?;
         }
@@ -526,6 +547,9 @@ impl Recorder {
         let ns = self.advance(sim)?;
         if before != Some(ns) || self.series_count == 0 {
             self.write_series(sim, ns)?;
+        }
+        if self.last_track_ns != Some(ns) {
+            self.write_track(sim, ns)?;
         }
         if self.last_frame_ns != Some(ns) {
             self.write_frame(sim, ns)?;
@@ -637,9 +661,19 @@ impl Recorder {
             stations: StationsMsg::from_sim(sim),
             hull: HullMsg::from_sim(sim),
             ground: GroundMsg::from_sim(sim),
-            track: TrackMsg::from_sim(sim).map(Box::new),
         })?;
         self.series_count += 1;
+        Ok(())
+    }
+
+    fn write_track(&mut self, sim: &Simulation, ns: u64) -> Result<(), RecordError> {
+        if let Some(msg) = TrackMsg::from_sim(sim) {
+            self.send(Packet::Track {
+                ns,
+                msg: Box::new(msg),
+            })?;
+            self.last_track_ns = Some(ns);
+        }
         Ok(())
     }
 
@@ -694,6 +728,7 @@ impl Recorder {
             ("status", status.as_str().to_string()),
             ("end_time_s", end_time_s.to_string()),
             ("record_rate_hz", self.options.rate_hz.to_string()),
+            ("track_rate_hz", self.options.track_rate_hz.to_string()),
             (
                 "series_rate_hz",
                 self.options
