@@ -22,6 +22,9 @@ fn main() {
         opts.aids.track_linear_damping_per_s = v;
         opts.aids.track_angular_damping_per_s = v;
     }
+    if let Ok(v) = std::env::var("ARMZ") {
+        opts.aids.arm_damping_ratio = v.parse().unwrap();
+    }
     let every: f64 = std::env::var("EVERY")
         .ok()
         .map(|v| v.parse().unwrap())
