@@ -168,6 +168,8 @@ pub struct SettleJson {
     diagnostics: Diagnostics,
     /// The track's own results (null without a track).
     track: Option<tracksim_sim::TrackReport>,
+    /// The soil's results (null without soil patches).
+    soil: Option<tracksim_sim::SoilReport>,
     expectations: Vec<Verdict>,
 }
 
@@ -235,6 +237,7 @@ pub fn settle_json(scene: &Scene, run: &SimRun) -> SettleJson {
             .collect(),
         diagnostics: r.diagnostics.clone(),
         track: r.track.clone(),
+        soil: r.soil.clone(),
         expectations: run.verdicts.clone(),
     }
 }
@@ -292,12 +295,68 @@ pub fn settle_table(scene: &Scene, run: &SimRun) -> String {
         r.dt_s,
         r.wall_s
     ));
+    if let Some(s) = &r.soil {
+        out.push_str(&soil_lines(s));
+    }
     out.push_str(&format!(
         "diagnostics: spring law {:.1e}, hull speed {:.1e} m/s, load drift {:.1e}\n",
         r.diagnostics.max_spring_law_error_rel,
         r.diagnostics.max_hull_speed_mps,
         r.diagnostics.load_drift_rel
     ));
+    out
+}
+
+/// The soil summary of a settled scene (per shoe with a track, per wheel without).
+fn soil_lines(s: &tracksim_sim::SoilReport) -> String {
+    let mut out = format!(
+        "soil {}: sinkage max {:.1} mm, mean {:.1} mm",
+        s.name,
+        1e3 * s.max_sinkage_m,
+        1e3 * s.mean_sinkage_m
+    );
+    if let Some(z0) = s.uniform_track_sinkage_m {
+        out.push_str(&format!(
+            " (uniform track z0 {:.1} mm over l = {:.3} m: {})",
+            1e3 * z0,
+            s.track_contact_length_m.unwrap_or(0.0),
+            pct(s.mean_sinkage_m, z0)
+        ));
+    }
+    out.push_str(&format!(
+        "; rut {:.1} mm; pressure peak {:.1} kPa, mean {:.1} kPa",
+        1e3 * s.max_rut_depth_m,
+        1e-3 * s.peak_pressure_pa,
+        1e-3 * s.mean_pressure_pa
+    ));
+    if let Some(mmp) = s.rowland_mmp_pa {
+        out.push_str(&format!(", Rowland MMP {:.1} kPa", 1e-3 * mmp));
+    }
+    out.push_str(&format!(
+        "; soil reaction {:.1} N over {:.3} m²\n",
+        s.normal_force_n, s.contact_area_m2
+    ));
+    for (side, z, p) in [
+        ("left", &s.shoe_sinkage_m.left, &s.shoe_pressure_pa.left),
+        ("right", &s.shoe_sinkage_m.right, &s.shoe_pressure_pa.right),
+    ] {
+        let on: Vec<String> = z
+            .iter()
+            .zip(p)
+            .enumerate()
+            .filter(|(_, (z, _))| **z > 0.0)
+            .map(|(k, (z, p))| format!("{}:{:.1}mm/{:.0}kPa", k + 1, 1e3 * z, 1e-3 * p))
+            .collect();
+        out.push_str(&format!(
+            "  {side} {}s on the soil (sinkage/pressure): {}\n",
+            s.per,
+            if on.is_empty() {
+                "none".into()
+            } else {
+                on.join(" ")
+            }
+        ));
+    }
     out
 }
 

@@ -34,6 +34,7 @@
 mod error;
 mod options;
 mod settle;
+mod soil_contact;
 mod track;
 mod world;
 
@@ -42,6 +43,9 @@ pub use options::{SettlingAids, SimOptions};
 pub use settle::{
     Diagnostics, HoldReport, HullPoseReport, SPRING_LAW_TOL_REL, SettleReport, StationReport,
     TRACK_PENETRATION_TOL_M, TRACK_PIN_GAP_TOL_M, TRACK_REACTION_TOL_REL, TRACK_SPEED_TOL_MPS,
+};
+pub use soil_contact::{
+    SOIL_MAX_OMEGA_DT, SOIL_MAX_SINKAGE_M, SoilBodyState, SoilContact, SoilReport, SoilStability,
 };
 pub use track::sensors::PerSide;
 pub use track::{TrackReport, TrackSideReport};

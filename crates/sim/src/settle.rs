@@ -105,6 +105,8 @@ pub struct SettleReport {
     pub diagnostics: Diagnostics,
     /// The track's sensors, when the vehicle has a track.
     pub track: Option<crate::TrackReport>,
+    /// The soil's results, when the terrain has soil patches.
+    pub soil: Option<crate::SoilReport>,
 }
 
 /// Result of [`Simulation::hold`].
@@ -332,6 +334,7 @@ impl Simulation {
                 max_track_speed_mps: self.has_track().then(|| window.max_track_speed()),
             },
             track: self.track_report(),
+            soil: self.soil_report(),
         })
     }
 

@@ -164,10 +164,10 @@ pub struct Sensors {
     pub track: Option<[crate::TrackSideReport; 2]>,
 }
 
-struct BodyRec {
-    name: String,
-    kind: BodyKind,
-    handle: RigidBodyHandle,
+pub(crate) struct BodyRec {
+    pub(crate) name: String,
+    pub(crate) kind: BodyKind,
+    pub(crate) handle: RigidBodyHandle,
     shape: BodyShape,
 }
 
@@ -214,11 +214,11 @@ impl SimStation {
 pub struct Simulation {
     pub(crate) world: PhysicsWorld,
     pub(crate) hull: RigidBodyHandle,
-    ground_collider: ColliderHandle,
+    pub(crate) ground_collider: ColliderHandle,
     /// Material changed: the next step must rebuild the contacts instead of recycling them.
     refresh_contacts: bool,
     pub(crate) stations: Vec<SimStation>,
-    bodies: Vec<BodyRec>,
+    pub(crate) bodies: Vec<BodyRec>,
     pub(crate) scene: Scene,
     statics: Option<Equilibrium>,
     aids: SettlingAids,
@@ -232,6 +232,8 @@ pub struct Simulation {
     pub(crate) tracks: Vec<crate::track::TrackSide>,
     /// The track-augmented statics used for the start pose (see [`Simulation::track_statics`]).
     pub(crate) track_statics: Option<Equilibrium>,
+    /// The soil patches and the bodies over them, when the terrain has patches.
+    pub(crate) soil: Option<crate::soil_contact::SoilContact>,
 }
 
 /// Damping ratio of the dynamic–dynamic (track) contacts when `[track.solver]` does not give one.
@@ -391,6 +393,9 @@ impl Simulation {
         );
 
         let aids = options.aids;
+        // On soil, start with the running gear part-way into it (see `soil_contact::start_sinkage_m`).
+        let mut pose = pose;
+        pose.clearance_m -= crate::soil_contact::start_sinkage_m(scene, &start_statics);
         let hull_rot = hull_rotation(&pose);
         let hull_pose = Pose::from_parts(Vector::new(0.0, 0.0, pose.clearance_m), hull_rot);
         let h = &v.hull;
@@ -630,7 +635,9 @@ impl Simulation {
             } else {
                 None
             },
+            soil: None,
         };
+        sim.soil = crate::soil_contact::build(&mut sim)?;
         sim.read_arms();
         Ok(sim)
     }
@@ -811,7 +818,7 @@ impl Simulation {
 
     fn read_loads(&mut self) {
         let dt = self.dt_s();
-        for s in &mut self.stations {
+        for (i, s) in self.stations.iter_mut().enumerate() {
             let mut fz = 0.0;
             for c in &s.wheel_colliders {
                 for pair in self.world.narrow_phase.contact_pairs_with(*c) {
@@ -819,6 +826,12 @@ impl Simulation {
                     let sign = if pair.collider2 == *c { 1.0 } else { -1.0 };
                     fz += sign * pair.total_impulse().z / dt;
                 }
+            }
+            // A bare wheel over soil: the soil's vertical force of the step, too.
+            if let Some(soil) = &self.soil
+                && let Some(st) = soil.state_of(crate::soil_contact::SoilOwner::Wheel(i))
+            {
+                fz += st.force_n[2];
             }
             s.load_n = fz;
         }
@@ -828,14 +841,23 @@ impl Simulation {
     /// divergence, arms on their stops and wheels off the ground.
     pub fn step(&mut self) -> Result<(), SimError> {
         self.apply_torques();
+        if let Some(soil) = &mut self.soil {
+            // Shear follows the ground's friction (off during the frictionless settle aid).
+            let shear = self.world.colliders[self.ground_collider].friction() > 0.0;
+            let dt = self.world.integration_parameters.dt;
+            soil.apply(&mut self.world, dt, shear, self.time_s)?;
+        }
+        let recycling = self.world.integration_parameters.contact_recycling;
         if self.refresh_contacts {
-            let recycling = self.world.integration_parameters.contact_recycling;
             self.world.integration_parameters.contact_recycling = false;
-            self.world.step();
+        }
+        match &self.soil {
+            Some(soil) => self.world.step_with_events(&soil.hooks, &()),
+            None => self.world.step(),
+        }
+        if self.refresh_contacts {
             self.world.integration_parameters.contact_recycling = recycling;
             self.refresh_contacts = false;
-        } else {
-            self.world.step();
         }
         self.steps += 1;
         self.time_s = self.steps as f64 * self.dt_s();
@@ -974,7 +996,8 @@ impl Simulation {
             return self.stations.iter().map(|s| s.load_n).sum();
         }
         let dt = self.dt_s();
-        self.tracks
+        let rigid: f64 = self
+            .tracks
             .iter()
             .flat_map(|t| t.links.iter())
             .map(|l| {
@@ -985,7 +1008,8 @@ impl Simulation {
                     dt,
                 )
             })
-            .sum()
+            .sum();
+        rigid + self.soil.as_ref().map_or(0.0, |s| s.total_normal_force_n())
     }
 
     /// Every sensor.

@@ -67,3 +67,11 @@ pub fn rowland_mmp_pa(
             * track_width_m
             * (track_pitch_m * wheel_diameter_m).sqrt())
 }
+
+/// Sinkage of a rigid wheel of diameter `D` and width `b` under load `W` (Bekker, Wong §2.5,
+/// small-sinkage approximation of the contact arc):
+/// `z = [3W / ((3 − n)·(k_c + b·k_φ)·√D)]^(2/(2n+1))`, m.
+pub fn rigid_wheel_sinkage_m(soil: &Soil, width_m: f64, diameter_m: f64, load_n: f64) -> f64 {
+    let d = (3.0 - soil.n) * (soil.k_c + width_m * soil.k_phi) * diameter_m.sqrt();
+    (3.0 * load_n.max(0.0) / d).powf(2.0 / (2.0 * soil.n + 1.0))
+}

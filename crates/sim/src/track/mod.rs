@@ -398,10 +398,14 @@ impl crate::Simulation {
             return None;
         }
         let dt = self.dt_s();
-        Some([
+        let mut sides = [
             sensors::read_side(&self.world, self.hull, &self.tracks[0], dt),
             sensors::read_side(&self.world, self.hull, &self.tracks[1], dt),
-        ])
+        ];
+        if let Some(soil) = &self.soil {
+            soil.add_to_track_sides(&mut sides, self.tracks[0].track.pad_area_m2());
+        }
+        Some(sides)
     }
 
     /// Largest pin separation over both loops, m (`None` without a track).

@@ -1,0 +1,763 @@
+//! Bekker soil under the vehicle: the coupling of `tracksim-soil`'s grids to the rapier world.
+//!
+//! Each step, before rapier steps, every body that can touch the ground (the track shoes' ground
+//! faces with a track, the bare road wheels without one) is handed to the grid of each soil patch it
+//! is over, as an [`OrientedBox`] (shoe) or a [`Cylinder`] (wheel) with its rigid motion; the soil's
+//! force and moment on it are applied explicitly (`add_force` / `add_torque` at the centre of mass,
+//! reset every step), like the suspension torques.
+//!
+//! Rigid contact with the ground is kept only where the ground is rigid: a contact-modification hook
+//! ([`PatchHooks`]) drops every solver contact between the ground halfspace and a body whose contact
+//! point lies over a patch. A shoe straddling a patch edge therefore keeps its rigid contact points
+//! outside the patch, while the soil carries the nodes of the patch under it: each on its part.
+//!
+//! The coupling is explicit (the soil force is computed from the pose at the start of the step and
+//! held over it), so the step must resolve the soil's elastic stiffness: see
+//! [`SoilContact::stability`], checked when the simulation is built.
+
+use nalgebra::{Point3, Quaternion, UnitQuaternion, Vector3};
+use rapier3d_f64::prelude::*;
+use tracksim_scene::{Side, SoilPatch};
+use tracksim_soil::{
+    BodyForce, BodyQuery, ContactShape, Cylinder, OrientedBox, RigidMotion, SoilGrid, XyBounds,
+};
+
+use crate::SimError;
+
+/// The explicit coupling is refused when `ω·dt` exceeds this, with `ω = √(K_e·A/m)` the elastic
+/// soil frequency of the lightest-per-area body alone on its footprint (a wheel's at a third of its
+/// radius of sinkage, a shoe's pad): an undamped spring stepped with symplectic Euler diverges
+/// above 2. The check is necessary, not sufficient: explicit damping (the arm aids, a scene's
+/// dampers) lowers the limit, and a run that diverges anyway stops with [`SimError::Diverged`].
+pub const SOIL_MAX_OMEGA_DT: f64 = 2.0;
+/// A body deeper than this in the soil stops the run as diverged, m.
+pub const SOIL_MAX_SINKAGE_M: f64 = 1.0;
+
+/// What a soil-coupled body is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum SoilOwner {
+    /// A bare road wheel: the station's index.
+    Wheel(usize),
+    /// A track shoe: side and index in the loop.
+    Shoe(Side, usize),
+}
+
+/// A body's underside as the grid sees it.
+#[derive(Clone, Copy, Debug)]
+enum Underside {
+    /// The collider's cuboid (half extents), at the collider's pose.
+    Box {
+        collider: ColliderHandle,
+        half_extents: Vector3<f64>,
+    },
+    /// A wheel: cylinder about the body's y axis.
+    Wheel { radius_m: f64, half_width_m: f64 },
+}
+
+#[derive(Clone, Copy, Debug)]
+enum WorldShape {
+    Box(OrientedBox),
+    Cyl(Cylinder),
+}
+
+impl ContactShape for WorldShape {
+    fn xy_bounds(&self) -> XyBounds {
+        match self {
+            WorldShape::Box(b) => b.xy_bounds(),
+            WorldShape::Cyl(c) => c.xy_bounds(),
+        }
+    }
+    fn bottom_z(&self, x: f64, y: f64) -> Option<f64> {
+        match self {
+            WorldShape::Box(b) => b.bottom_z(x, y),
+            WorldShape::Cyl(c) => c.bottom_z(x, y),
+        }
+    }
+}
+
+/// One body that may touch the soil.
+pub(crate) struct SoilBody {
+    pub(crate) owner: SoilOwner,
+    /// Display name (`wheel_L3`, `shoe_L12`).
+    pub(crate) name: String,
+    handle: RigidBodyHandle,
+    underside: Underside,
+    /// Whether this coupling resets the body's torques (nobody else does).
+    resets_torques: bool,
+    /// Footprint area used for the stability estimate, m².
+    footprint_m2: f64,
+    /// Mass used for the stability estimate, kg.
+    mass_kg: f64,
+}
+
+impl SoilBody {
+    /// A bare road wheel (station `index`).
+    pub(crate) fn wheel(
+        index: usize,
+        name: String,
+        handle: RigidBodyHandle,
+        radius_m: f64,
+        width_m: f64,
+        mass_kg: f64,
+    ) -> SoilBody {
+        SoilBody {
+            owner: SoilOwner::Wheel(index),
+            name,
+            handle,
+            underside: Underside::Wheel {
+                radius_m,
+                half_width_m: 0.5 * width_m,
+            },
+            resets_torques: true,
+            // The wheel's footprint at a sinkage of a third of its radius: chord × width.
+            footprint_m2: width_m
+                * 2.0
+                * (2.0 * radius_m * radius_m / 3.0 - radius_m * radius_m / 9.0).sqrt(),
+            mass_kg,
+        }
+    }
+
+    /// A track shoe whose ground face is the cuboid collider `collider`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn shoe(
+        side: Side,
+        index: usize,
+        name: String,
+        handle: RigidBodyHandle,
+        collider: ColliderHandle,
+        half_extents: Vector3<f64>,
+        mass_kg: f64,
+        torques_reset_elsewhere: bool,
+    ) -> SoilBody {
+        SoilBody {
+            owner: SoilOwner::Shoe(side, index),
+            name,
+            handle,
+            underside: Underside::Box {
+                collider,
+                half_extents,
+            },
+            resets_torques: !torques_reset_elsewhere,
+            footprint_m2: 4.0 * half_extents.x * half_extents.y,
+            mass_kg,
+        }
+    }
+}
+
+/// One body's soil result of the last step (summed over the patches it is over).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SoilBodyState {
+    /// Force of the soil on the body, world frame, N (shear included only when applied).
+    pub force_n: [f64; 3],
+    /// Loaded area, m².
+    pub contact_area_m2: f64,
+    /// Largest sinkage under the body, m (0 off the soil).
+    pub max_sinkage_m: f64,
+    /// Mean sinkage over the body's loaded nodes, m (0 off the soil).
+    pub mean_sinkage_m: f64,
+    /// Largest node pressure under the body, Pa.
+    pub peak_pressure_pa: f64,
+    /// Mean pressure: vertical soil force over loaded area, Pa (0 off the soil).
+    pub mean_pressure_pa: f64,
+}
+
+/// The contact-modification hook: no rigid response from the ground over a soil patch.
+pub(crate) struct PatchHooks {
+    ground: ColliderHandle,
+    patches: Vec<XyBounds>,
+}
+
+impl PatchHooks {
+    fn over_patch(&self, x: f64, y: f64) -> bool {
+        self.patches
+            .iter()
+            .any(|b| x >= b.x_min && x < b.x_max && y >= b.y_min && y < b.y_max)
+    }
+}
+
+impl PhysicsHooks for PatchHooks {
+    fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
+        if context.collider1 != self.ground && context.collider2 != self.ground {
+            return;
+        }
+        if let ModifiableContacts::Rigid(m) = &mut context.contacts {
+            // Inside the hook both anchors are world points; their midpoint is the contact.
+            m.solver_contacts.retain(|c| {
+                let p = 0.5 * (c.anchor1 + c.anchor2);
+                !self.over_patch(p.x, p.y)
+            });
+        }
+    }
+}
+
+/// The soil patches of the terrain, their grids and the bodies over them.
+pub struct SoilContact {
+    grids: Vec<SoilGrid>,
+    bodies: Vec<SoilBody>,
+    pub(crate) hooks: PatchHooks,
+    states: Vec<SoilBodyState>,
+    // Per-step scratch.
+    shapes: Vec<WorldShape>,
+    motions: Vec<RigidMotion>,
+    members: Vec<usize>,
+}
+
+/// The stiffest body's elastic soil frequency against the step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoilStability {
+    /// The body, `wheel_L3` or `shoe_L12`.
+    pub body: String,
+    /// `ω = √(K_e·A/m)`, rad/s.
+    pub omega_rad_s: f64,
+    /// `ω·dt`.
+    pub omega_dt: f64,
+}
+
+fn rapier_to_na(q: &rapier3d_f64::math::Rotation) -> UnitQuaternion<f64> {
+    UnitQuaternion::new_unchecked(Quaternion::new(q.w, q.x, q.y, q.z))
+}
+
+impl SoilContact {
+    /// Grids over `patches` (terrain order), the candidate bodies, the ground collider.
+    pub(crate) fn new(
+        patches: &[SoilPatch],
+        bodies: Vec<SoilBody>,
+        ground: ColliderHandle,
+    ) -> Result<SoilContact, SimError> {
+        let mut grids = Vec::with_capacity(patches.len());
+        for (i, p) in patches.iter().enumerate() {
+            grids.push(SoilGrid::new(p).map_err(|e| {
+                SimError::Scene(format!("terrain.soil_patches[{i}] ({}): {e}", p.soil.name))
+            })?);
+        }
+        let hooks = PatchHooks {
+            ground,
+            patches: grids.iter().map(|g| g.bounds()).collect(),
+        };
+        let n = bodies.len();
+        Ok(SoilContact {
+            grids,
+            bodies,
+            hooks,
+            states: vec![SoilBodyState::default(); n],
+            shapes: Vec::new(),
+            motions: Vec::new(),
+            members: Vec::new(),
+        })
+    }
+
+    /// The grids, in the terrain's order.
+    pub fn grids(&self) -> &[SoilGrid] {
+        &self.grids
+    }
+
+    /// The stiffest body's `ω = √(K_e·A/m)` on the stiffest soil, and `ω·dt`.
+    pub fn stability(&self, dt: f64) -> Option<SoilStability> {
+        let ke = self
+            .grids
+            .iter()
+            .map(|g| g.soil().unloading_stiffness_pa_per_m)
+            .fold(0.0, f64::max);
+        self.bodies
+            .iter()
+            .map(|b| {
+                let w = (ke * b.footprint_m2 / b.mass_kg.max(1e-9)).sqrt();
+                SoilStability {
+                    body: b.name.clone(),
+                    omega_rad_s: w,
+                    omega_dt: w * dt,
+                }
+            })
+            .max_by(|a, b| a.omega_rad_s.total_cmp(&b.omega_rad_s))
+    }
+
+    /// Per body, the last step's result, with its owner.
+    pub(crate) fn states(&self) -> impl Iterator<Item = (SoilOwner, &SoilBodyState)> + '_ {
+        self.bodies.iter().map(|b| b.owner).zip(self.states.iter())
+    }
+
+    /// The last step's result of the body owned by `owner`.
+    pub(crate) fn state_of(&self, owner: SoilOwner) -> Option<&SoilBodyState> {
+        self.bodies
+            .iter()
+            .position(|b| b.owner == owner)
+            .map(|i| &self.states[i])
+    }
+
+    /// Total vertical soil force on the vehicle in the last step, N.
+    pub fn total_normal_force_n(&self) -> f64 {
+        self.states.iter().map(|s| s.force_n[2]).sum()
+    }
+
+    /// Step the grids with the bodies at their current poses and apply the soil's forces to them
+    /// (after resetting their forces, and their torques where nothing else resets them). With
+    /// `shear` false only the normal pressures act (the frictionless settle aid).
+    pub(crate) fn apply(
+        &mut self,
+        world: &mut PhysicsWorld,
+        dt: f64,
+        shear: bool,
+        time_s: f64,
+    ) -> Result<(), SimError> {
+        self.shapes.clear();
+        self.motions.clear();
+        for b in &self.bodies {
+            let rb = &world.bodies[b.handle];
+            let com = rb.center_of_mass();
+            let shape = match b.underside {
+                Underside::Box {
+                    collider,
+                    half_extents,
+                } => {
+                    let p = world.colliders[collider].position();
+                    let t = p.translation;
+                    WorldShape::Box(OrientedBox {
+                        center: Point3::new(t.x, t.y, t.z),
+                        rotation: rapier_to_na(&p.rotation),
+                        half_extents,
+                    })
+                }
+                Underside::Wheel {
+                    radius_m,
+                    half_width_m,
+                } => {
+                    let p = rb.position();
+                    let t = p.translation;
+                    let a = p.rotation * rapier3d_f64::math::Vector::Y;
+                    WorldShape::Cyl(Cylinder {
+                        center: Point3::new(t.x, t.y, t.z),
+                        axis: Vector3::new(a.x, a.y, a.z),
+                        radius_m,
+                        half_width_m,
+                    })
+                }
+            };
+            let (v, w) = (rb.linvel(), rb.angvel());
+            self.shapes.push(shape);
+            self.motions.push(RigidMotion {
+                point: Point3::new(com.x, com.y, com.z),
+                linvel: Vector3::new(v.x, v.y, v.z),
+                angvel: Vector3::new(w.x, w.y, w.z),
+            });
+        }
+        let mut forces = vec![(Vector3::zeros(), Vector3::zeros()); self.bodies.len()];
+        for s in &mut self.states {
+            *s = SoilBodyState::default();
+        }
+        for grid in &mut self.grids {
+            let gb = grid.bounds();
+            self.members.clear();
+            self.members.extend(
+                (0..self.shapes.len()).filter(|&k| self.shapes[k].xy_bounds().overlaps(&gb)),
+            );
+            if self.members.is_empty() {
+                continue;
+            }
+            let queries: Vec<BodyQuery<'_>> = self
+                .members
+                .iter()
+                .map(|&k| BodyQuery {
+                    shape: &self.shapes[k],
+                    motion: self.motions[k],
+                })
+                .collect();
+            let out: Vec<BodyForce> = grid.step(dt, &queries).to_vec();
+            drop(queries);
+            let contacts = grid.node_contacts();
+            for (q, &k) in self.members.iter().enumerate() {
+                let bf = &out[q];
+                if bf.node_count == 0 {
+                    continue;
+                }
+                let (f, m) = if shear {
+                    (bf.force, bf.moment)
+                } else {
+                    let c = self.motions[k].point;
+                    let mut f = Vector3::zeros();
+                    let mut m = Vector3::zeros();
+                    for nc in &contacts[bf.contacts.clone()] {
+                        let fz = Vector3::new(0.0, 0.0, nc.force.z);
+                        f += fz;
+                        m += (nc.point - c).cross(&fz);
+                    }
+                    (f, m)
+                };
+                forces[k].0 += f;
+                forces[k].1 += m;
+                let s = &mut self.states[k];
+                let area0 = s.contact_area_m2;
+                s.contact_area_m2 += bf.contact_area_m2;
+                if s.contact_area_m2 > 0.0 {
+                    s.mean_sinkage_m = (s.mean_sinkage_m * area0
+                        + bf.mean_sinkage_m * bf.contact_area_m2)
+                        / s.contact_area_m2;
+                }
+                s.max_sinkage_m = s.max_sinkage_m.max(bf.max_sinkage_m);
+                s.peak_pressure_pa = s.peak_pressure_pa.max(bf.peak_pressure_pa);
+            }
+        }
+        for (k, b) in self.bodies.iter().enumerate() {
+            let (f, m) = forces[k];
+            let s = &mut self.states[k];
+            s.force_n = [f.x, f.y, f.z];
+            if s.contact_area_m2 > 0.0 {
+                s.mean_pressure_pa = f.z / s.contact_area_m2;
+            }
+            if !(f.iter().all(|v| v.is_finite()) && m.iter().all(|v| v.is_finite())) {
+                return Err(SimError::Diverged {
+                    what: format!("the soil force on {} is not finite", b.name),
+                    time_s,
+                });
+            }
+            if s.max_sinkage_m > SOIL_MAX_SINKAGE_M {
+                return Err(SimError::Diverged {
+                    what: format!(
+                        "{} sank {:.3} m into the soil (limit {SOIL_MAX_SINKAGE_M} m)",
+                        b.name, s.max_sinkage_m
+                    ),
+                    time_s,
+                });
+            }
+            let rb = &mut world.bodies[b.handle];
+            rb.reset_forces(false);
+            if b.resets_torques {
+                rb.reset_torques(false);
+            }
+            if s.contact_area_m2 > 0.0 {
+                rb.add_force(rapier3d_f64::math::Vector::new(f.x, f.y, f.z), false);
+                rb.add_torque(rapier3d_f64::math::Vector::new(m.x, m.y, m.z), false);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The soil coupling of a freshly built simulation: `None` when the terrain has no patches.
+/// Candidates are the shoes with a track, the bare wheels without one. Checks that the step
+/// resolves the soil's elastic stiffness ([`SOIL_MAX_OMEGA_DT`]).
+pub(crate) fn build(sim: &mut crate::Simulation) -> Result<Option<SoilContact>, SimError> {
+    let patches = &sim.scene.terrain.soil_patches;
+    if patches.is_empty() {
+        return Ok(None);
+    }
+    let mut bodies = Vec::new();
+    if sim.tracks.is_empty() {
+        for (i, s) in sim.stations.iter().enumerate() {
+            let name = format!("wheel_{}", s.label);
+            let handle = sim
+                .bodies
+                .iter()
+                .find(|b| b.name == name)
+                .map(|b| b.handle)
+                .ok_or_else(|| SimError::Scene(format!("no body {name}")))?;
+            let w = &s.st.wheel;
+            bodies.push(SoilBody::wheel(
+                i, name, handle, w.radius_m, w.width_m, w.mass_kg,
+            ));
+        }
+    } else {
+        for side in &sim.tracks {
+            let letter = match side.side {
+                Side::Left => "L",
+                Side::Right => "R",
+            };
+            let bushings = side.track.bushing_stiffness_nm_per_rad.is_some();
+            for (k, l) in side.links.iter().enumerate() {
+                let c = &sim.world.colliders[l.ground_face];
+                let he = c
+                    .shape()
+                    .as_cuboid()
+                    .map(|b| b.half_extents)
+                    .ok_or_else(|| SimError::Scene("a shoe's ground face is not a box".into()))?;
+                bodies.push(SoilBody::shoe(
+                    side.side,
+                    k,
+                    format!("shoe_{letter}{}", k + 1),
+                    l.shoe,
+                    l.ground_face,
+                    Vector3::new(he.x, he.y, he.z),
+                    side.track.shoe_mass_kg,
+                    bushings,
+                ));
+            }
+        }
+    }
+    let soil = SoilContact::new(patches, bodies, sim.ground_collider)?;
+    let dt = sim.world.integration_parameters.dt;
+    if let Some(st) = soil.stability(dt)
+        && st.omega_dt > SOIL_MAX_OMEGA_DT
+    {
+        return Err(SimError::Scene(format!(
+            "solver.dt_s = {dt} s is too large for the soil: {} on K_e = {:.0} MPa/m has ω = {:.0} rad/s, ω·dt = {:.2} > {SOIL_MAX_OMEGA_DT}; use dt_s ≤ {:.5} s ({}dt_s)",
+            st.body,
+            soil.grids
+                .iter()
+                .map(|g| g.soil().unloading_stiffness_pa_per_m)
+                .fold(0.0, f64::max)
+                / 1e6,
+            st.omega_rad_s,
+            st.omega_dt,
+            SOIL_MAX_OMEGA_DT / st.omega_rad_s,
+            if sim.tracks.is_empty() {
+                "solver."
+            } else {
+                "track.solver."
+            },
+        )));
+    }
+    sim.world.colliders[sim.ground_collider].set_active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS);
+    Ok(Some(soil))
+}
+
+/// The soil part of the settle report (`"soil"` in `settle --json`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SoilReport {
+    /// Soil name (the patches' names joined by `+` when they differ).
+    pub name: String,
+    /// `shoe` with a track (the per-body lists are per shoe, loop order from shoe 1), `wheel` on
+    /// bare road wheels (per wheel, front to rear).
+    pub per: &'static str,
+    /// Deepest node under the vehicle, m.
+    pub max_sinkage_m: f64,
+    /// Mean sinkage over every loaded node under the vehicle (area-weighted), m.
+    pub mean_sinkage_m: f64,
+    /// Largest node pressure under the vehicle, Pa.
+    pub peak_pressure_pa: f64,
+    /// Vertical soil force over the loaded area, Pa.
+    pub mean_pressure_pa: f64,
+    /// Rowland's mean maximum pressure `1.26·W/(2·n·b·√(p·D))`, Pa (`None` without a track).
+    pub rowland_mmp_pa: Option<f64>,
+    /// Closed-form sinkage of a uniformly loaded track `z_0 = (W/(b·l·(k_c/b + k_φ)))^(1/n)` with
+    /// `W` half the weight, `b` the track width and `l` the mean of the sides' first-to-last road
+    /// wheel spans, m (`None` without a track).
+    pub uniform_track_sinkage_m: Option<f64>,
+    /// The `l` of that closed form, m (`None` without a track).
+    pub track_contact_length_m: Option<f64>,
+    /// Vertical soil force on the vehicle, N.
+    pub normal_force_n: f64,
+    /// Loaded area, m².
+    pub contact_area_m2: f64,
+    /// Deepest rut (plastic sinkage) in the patches, m.
+    pub max_rut_depth_m: f64,
+    /// Mean sinkage of each shoe (each bare wheel), m; 0 off the soil.
+    pub shoe_sinkage_m: crate::PerSide<Vec<f64>>,
+    /// Each shoe's vertical soil force over its pad area (each bare wheel's over its loaded area),
+    /// Pa.
+    pub shoe_pressure_pa: crate::PerSide<Vec<f64>>,
+    /// Largest node pressure under each shoe (wheel), Pa.
+    pub shoe_peak_pressure_pa: crate::PerSide<Vec<f64>>,
+}
+
+impl crate::Simulation {
+    /// The soil coupling, when the terrain has patches.
+    pub fn soil(&self) -> Option<&SoilContact> {
+        self.soil.as_ref()
+    }
+
+    /// The soil results of the last step, when the terrain has patches.
+    pub fn soil_report(&self) -> Option<SoilReport> {
+        let soil = self.soil.as_ref()?;
+        let mut names: Vec<&str> = Vec::new();
+        for g in &soil.grids {
+            if !names.contains(&g.soil().name.as_str()) {
+                names.push(&g.soil().name);
+            }
+        }
+        let (mut area, mut fz, mut zsum, mut zmax, mut pmax) = (0.0, 0.0, 0.0, 0.0, 0.0_f64);
+        for s in &soil.states {
+            area += s.contact_area_m2;
+            fz += s.force_n[2];
+            zsum += s.mean_sinkage_m * s.contact_area_m2;
+            zmax = f64::max(zmax, s.max_sinkage_m);
+            pmax = pmax.max(s.peak_pressure_pa);
+        }
+        let track = self.tracks.first().map(|t| t.track.clone());
+        let mut lists = [
+            [Vec::new(), Vec::new()],
+            [Vec::new(), Vec::new()],
+            [Vec::new(), Vec::new()],
+        ];
+        for (owner, s) in soil.states() {
+            let (side, pressure) = match owner {
+                SoilOwner::Shoe(side, _) => {
+                    let a = track.as_ref().map_or(1.0, |t| t.pad_area_m2());
+                    (side, s.force_n[2] / a)
+                }
+                SoilOwner::Wheel(i) => (self.stations[i].st.side, s.mean_pressure_pa),
+            };
+            let k = usize::from(side == Side::Right);
+            lists[0][k].push(s.mean_sinkage_m);
+            lists[1][k].push(pressure);
+            lists[2][k].push(s.peak_pressure_pa);
+        }
+        let [[zl, zr], [pl, pr], [ql, qr]] = lists;
+        let (rowland, z0, length) = match &track {
+            Some(t) => {
+                let w = self.weight_n();
+                let per_side: Vec<&crate::world::SimStation> = self
+                    .stations
+                    .iter()
+                    .filter(|s| s.st.side == Side::Left)
+                    .collect();
+                let n = per_side.len();
+                let d = 2.0 * per_side.first().map_or(0.0, |s| s.st.wheel.radius_m);
+                let mmp = tracksim_soil::closed_form::rowland_mmp_pa(w, n, t.width_m, t.pitch_m, d);
+                let l = self.road_wheel_span_m();
+                let z0 = soil.grids.first().map(|g| {
+                    tracksim_soil::closed_form::uniform_track_sinkage_m(
+                        g.soil(),
+                        t.width_m,
+                        l,
+                        0.5 * w,
+                    )
+                });
+                (Some(mmp), z0, Some(l))
+            }
+            None => (None, None, None),
+        };
+        Some(SoilReport {
+            name: names.join("+"),
+            per: if track.is_some() { "shoe" } else { "wheel" },
+            max_sinkage_m: zmax,
+            mean_sinkage_m: if area > 0.0 { zsum / area } else { 0.0 },
+            peak_pressure_pa: pmax,
+            mean_pressure_pa: if area > 0.0 { fz / area } else { 0.0 },
+            rowland_mmp_pa: rowland,
+            uniform_track_sinkage_m: z0,
+            track_contact_length_m: length,
+            normal_force_n: fz,
+            contact_area_m2: area,
+            max_rut_depth_m: soil
+                .grids
+                .iter()
+                .map(|g| g.max_rut_depth_m())
+                .fold(0.0, f64::max),
+            shoe_sinkage_m: crate::PerSide {
+                left: zl,
+                right: zr,
+            },
+            shoe_pressure_pa: crate::PerSide {
+                left: pl,
+                right: pr,
+            },
+            shoe_peak_pressure_pa: crate::PerSide {
+                left: ql,
+                right: qr,
+            },
+        })
+    }
+
+    /// Mean over the sides of the x distance between the first and last road wheel centres
+    /// (world), m.
+    fn road_wheel_span_m(&self) -> f64 {
+        let mut spans = Vec::new();
+        for side in [Side::Left, Side::Right] {
+            let xs: Vec<f64> = self
+                .bodies
+                .iter()
+                .filter(|b| b.kind == crate::BodyKind::Wheel)
+                .filter(|b| {
+                    let label = b.name.trim_start_matches("wheel_");
+                    label.starts_with(if side == Side::Left { 'L' } else { 'R' })
+                })
+                .map(|b| self.world.bodies[b.handle].translation().x)
+                .collect();
+            if let (Some(lo), Some(hi)) = (
+                xs.iter().copied().reduce(f64::min),
+                xs.iter().copied().reduce(f64::max),
+            ) {
+                spans.push(hi - lo);
+            }
+        }
+        spans.iter().sum::<f64>() / spans.len().max(1) as f64
+    }
+}
+
+impl SoilContact {
+    /// Add the soil's vertical force on each shoe to the track sensors' ground forces (which read
+    /// the rigid contacts only).
+    pub(crate) fn add_to_track_sides(
+        &self,
+        sides: &mut [crate::TrackSideReport; 2],
+        pad_area_m2: f64,
+    ) {
+        for (owner, s) in self.states() {
+            if let SoilOwner::Shoe(side, k) = owner {
+                let r = &mut sides[usize::from(side == Side::Right)];
+                if let Some(f) = r.shoe_ground_force_n.get_mut(k) {
+                    *f += s.force_n[2];
+                    r.shoe_pressure_pa[k] += s.force_n[2] / pad_area_m2;
+                    r.ground_force_n += s.force_n[2];
+                }
+            }
+        }
+    }
+}
+
+/// Fraction of the closed-form sinkage at which the running gear starts in the soil.
+pub const SOIL_START_FRACTION: f64 = 0.5;
+
+/// How far the whole vehicle starts below its rigid-ground start pose on soil, m: half
+/// ([`SOIL_START_FRACTION`]) of the closed-form sinkage under the mean load — of a uniformly loaded
+/// track (`z_0`, half the weight on each track over its first-to-last road wheel span) with a
+/// track, of a rigid wheel (Bekker) under the mean wheel load without one — on the first patch's
+/// soil. Zero without patches.
+///
+/// Why: at the rigid-ground start the wheels (or shoes) stand on the undisturbed surface, where
+/// Bekker's `p = k·zⁿ` gives no support, while the springs push them down with the full static
+/// load; the light wheels then plunge into the soil at speeds that make the explicit dampers (an
+/// orifice damper's `c·v²` above all) blow up. Starting at half the expected sinkage the soil
+/// carries most of the load from the first step; the rest of the sinkage is plastic loading as
+/// usual, so the final rut does not depend on this start (a start deeper than the final sinkage
+/// would leave the soil over-compacted, hence the half).
+pub(crate) fn start_sinkage_m(
+    scene: &tracksim_scene::Scene,
+    statics: &Result<tracksim_statics::Equilibrium, tracksim_statics::StaticsError>,
+) -> f64 {
+    let Some(patch) = scene.terrain.soil_patches.first() else {
+        return 0.0;
+    };
+    let v = &scene.vehicle;
+    let weight = tracksim_suspension::STANDARD_GRAVITY_MPS2
+        * (v.mass_kg() + scene.track.as_ref().map_or(0.0, |t| t.loop_mass_kg()));
+    let z = match &scene.track {
+        Some(t) => {
+            let xs: Vec<f64> = v
+                .stations
+                .iter()
+                .filter(|s| s.side == Side::Left)
+                .map(|s| s.pivot_m.x)
+                .collect();
+            let span = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                - xs.iter().copied().fold(f64::INFINITY, f64::min);
+            if span <= 0.0 {
+                return 0.0;
+            }
+            tracksim_soil::closed_form::uniform_track_sinkage_m(
+                &patch.soil,
+                t.width_m,
+                span,
+                0.5 * weight,
+            )
+        }
+        None => {
+            let n = v.stations.len().max(1) as f64;
+            let load = statics
+                .as_ref()
+                .map(|eq| eq.stations.iter().map(|s| s.load_n).sum::<f64>() / n)
+                .unwrap_or(weight / n);
+            let w = &v.stations[0].wheel;
+            tracksim_soil::closed_form::rigid_wheel_sinkage_m(
+                &patch.soil,
+                w.width_m,
+                2.0 * w.radius_m,
+                load,
+            )
+        }
+    };
+    if z.is_finite() {
+        SOIL_START_FRACTION * z
+    } else {
+        0.0
+    }
+}
