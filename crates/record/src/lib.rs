@@ -12,6 +12,7 @@
 //! | `/hull` | JSON, `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
 //! | `/ground` | JSON, `tracksim.Ground` | every step: `ground_reaction_n`, `weight_n`, `reaction_error_rel` |
 //! | `/result` | JSON, `tracksim.Result` | once, at the end: `status` and the run's summary |
+//! | `/soil/grid`, `/soil/shoes` | `foxglove.Grid`, JSON `tracksim.SoilShoes` | with soil patches: the sinkage map and per-shoe pressure ([`soil`]) |
 //!
 //! Log times are the simulated time in ns (never decreasing). Metadata records: `scene` (the scene
 //! file's path and text), `solver` (solver settings), `tracksim` (version, status, rates, counts)
@@ -25,6 +26,7 @@ mod error;
 pub mod geometry;
 pub mod messages;
 mod recorder;
+pub mod soil;
 
 pub use error::RecordError;
 pub use recorder::{

@@ -217,6 +217,7 @@ pub struct Recorder {
     hull: JsonChannel<HullMsg>,
     ground: JsonChannel<GroundMsg>,
     result: JsonChannel<ResultMsg>,
+    soil: Option<crate::soil::SoilChannels>,
     _context: Arc<Context>,
     frames: Sampler,
     series: Sampler,
@@ -303,6 +304,7 @@ impl Recorder {
         let hull = JsonChannel::new(&context, &temp_path)?;
         let ground = JsonChannel::new(&context, &temp_path)?;
         let result = JsonChannel::new(&context, &temp_path)?;
+        let soil = crate::soil::SoilChannels::new(&context, scene, &temp_path)?;
 
         let s = &scene.solver;
         let mut solver = BTreeMap::new();
@@ -346,6 +348,7 @@ impl Recorder {
             final_path,
             options,
             writer: Some(writer),
+            soil,
             scene_channel,
             tf_channel,
             stations,
@@ -396,6 +399,9 @@ impl Recorder {
         if self.frames.due(ns) {
             self.write_frame(sim, ns);
         }
+        if let Some(soil) = &mut self.soil {
+            soil.write(sim, ns, false, &self.temp_path)?;
+        }
         Ok(())
     }
 
@@ -409,6 +415,9 @@ impl Recorder {
         }
         if self.last_frame_ns != Some(ns) {
             self.write_frame(sim, ns);
+        }
+        if let Some(soil) = &mut self.soil {
+            soil.write(sim, ns, true, &self.temp_path)?;
         }
         Ok(())
     }
