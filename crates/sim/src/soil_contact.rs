@@ -271,6 +271,14 @@ impl SoilContact {
             .max_by(|a, b| a.omega_rad_s.total_cmp(&b.omega_rad_s))
     }
 
+    /// Per body (`wheel_L3`, `shoe_R12`), the last step's result.
+    pub fn body_states(&self) -> impl Iterator<Item = (&str, &SoilBodyState)> + '_ {
+        self.bodies
+            .iter()
+            .map(|b| b.name.as_str())
+            .zip(self.states.iter())
+    }
+
     /// Per body, the last step's result, with its owner.
     pub(crate) fn states(&self) -> impl Iterator<Item = (SoilOwner, &SoilBodyState)> + '_ {
         self.bodies.iter().map(|b| b.owner).zip(self.states.iter())
