@@ -22,10 +22,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 if b.1.abs() > a.1.abs() { b } else { a }
             });
         println!(
-            "t {:.4} z {:.4} vz {:+.3} soil {:.0} N / W {:.0} N, max sinkage {:.4} m, area {:.3}, max load {} {:.0}",
+            "t {:.4} z {:.4} v {:+.3} track v {:.3} soil {:.0} N / W {:.0} N, max sinkage {:.4} m, area {:.3}, max load {} {:.0}",
             sim.time_s(),
             h.clearance_m,
             h.speed_mps,
+            sim.max_track_speed_mps(),
             s.normal_force_n,
             sim.weight_n(),
             s.max_sinkage_m,
