@@ -306,7 +306,13 @@ impl SoilContact {
         dt: f64,
         shear: bool,
         time_s: f64,
+        aids: &crate::SettlingAids,
     ) -> Result<(), SimError> {
+        let ke = self
+            .grids
+            .iter()
+            .map(|g| g.soil().unloading_stiffness_pa_per_m)
+            .fold(0.0, f64::max);
         self.shapes.clear();
         self.motions.clear();
         for b in &self.bodies {
@@ -427,6 +433,44 @@ impl SoilContact {
                 });
             }
             let rb = &mut world.bodies[b.handle];
+            // The soil's stiffness stepped implicitly: the explicit force F(z_n) plus an implicit
+            // damping K·dt (rapier's body damping, v ← v/(1 + dt·d)) is backward Euler for a
+            // linear spring, stable for any step, and it vanishes at rest. K is the elastic
+            // `K_e·A` (an upper bound of the plastic slope at working sinkages), its rotational
+            // counterpart `K_e·A·e²/12` over the footprint's longest extent `e`.
+            let (base_lin, base_ang) = match (b.owner, aids.enabled) {
+                (SoilOwner::Shoe(..), true) => (
+                    aids.track_linear_damping_per_s,
+                    aids.track_angular_damping_per_s,
+                ),
+                _ => (0.0, 0.0),
+            };
+            let (mut lin, mut ang) = (base_lin, base_ang);
+            // Shoes only: on the bare wheels (which pass their tests without it) it made the
+            // hybrid's wheel on dry sand diverge; not understood yet (docs/soil.md).
+            let implicit = matches!(b.owner, SoilOwner::Shoe(..));
+            if implicit && s.contact_area_m2 > 0.0 {
+                let k = ke * s.contact_area_m2;
+                let e = match b.underside {
+                    Underside::Box { half_extents, .. } => 2.0 * half_extents.x.max(half_extents.y),
+                    Underside::Wheel {
+                        radius_m,
+                        half_width_m,
+                    } => {
+                        let z = s.max_sinkage_m.min(radius_m);
+                        (2.0 * half_width_m).max(2.0 * (2.0 * radius_m * z - z * z).sqrt())
+                    }
+                };
+                let m = rb.mass().max(1e-9);
+                let i = rb.mass_properties().local_mprops.principal_inertia();
+                let i_min = i.x.min(i.y).min(i.z).max(1e-9);
+                lin += k * dt / m;
+                ang += k * e * e / 12.0 * dt / i_min;
+            }
+            if implicit {
+                rb.set_linear_damping(lin);
+                rb.set_angular_damping(ang);
+            }
             rb.reset_forces(false);
             if b.resets_torques {
                 rb.reset_torques(false);

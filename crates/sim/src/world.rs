@@ -845,7 +845,7 @@ impl Simulation {
             // Shear follows the ground's friction (off during the frictionless settle aid).
             let shear = self.world.colliders[self.ground_collider].friction() > 0.0;
             let dt = self.world.integration_parameters.dt;
-            soil.apply(&mut self.world, dt, shear, self.time_s)?;
+            soil.apply(&mut self.world, dt, shear, self.time_s, &self.aids)?;
         }
         let recycling = self.world.integration_parameters.contact_recycling;
         if self.refresh_contacts {
