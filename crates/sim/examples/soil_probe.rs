@@ -34,6 +34,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             worst.0,
             worst.1
         );
+        if std::env::var("FASTEST").is_ok() && sim.max_track_speed_mps() > 0.1 {
+            let w = sim.world();
+            let (mut best, mut v) = (String::new(), 0.0);
+            let mut pos = [0.0; 3];
+            for b in sim.bodies() {
+                if !(b.name.starts_with("shoe_") || b.name.starts_with("connector_")) {
+                    continue;
+                }
+                let rb = w
+                    .bodies
+                    .iter()
+                    .find(|(_, rb)| {
+                        let p = rb.translation();
+                        (p.x - b.pose.translation.x).abs() < 1e-12
+                            && (p.y - b.pose.translation.y).abs() < 1e-12
+                    })
+                    .map(|(_, rb)| rb.linvel().length());
+                if let Some(s) = rb
+                    && s > v
+                {
+                    v = s;
+                    best = b.name.to_string();
+                    pos = [
+                        b.pose.translation.x,
+                        b.pose.translation.y,
+                        b.pose.translation.z,
+                    ];
+                }
+            }
+            println!("  fastest {best} {v:.3} m/s at {pos:.3?}");
+        }
         if std::env::var("LOADS").is_ok() {
             let l: Vec<String> = sim
                 .station_states()

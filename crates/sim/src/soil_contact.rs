@@ -194,6 +194,11 @@ impl PhysicsHooks for PatchHooks {
 pub struct SoilContact {
     grids: Vec<SoilGrid>,
     bodies: Vec<SoilBody>,
+    /// Track end connectors with the indices (in `bodies`) of the shoes behind and ahead of them:
+    /// they take their neighbours' implicit soil damping rate.
+    connectors: Vec<(RigidBodyHandle, usize, usize)>,
+    /// Per body, the implicit damping rates (linear, angular) added in the last step, 1/s.
+    extra_damping: Vec<(f64, f64)>,
     pub(crate) hooks: PatchHooks,
     states: Vec<SoilBodyState>,
     // Per-step scratch.
@@ -238,6 +243,8 @@ impl SoilContact {
         Ok(SoilContact {
             grids,
             bodies,
+            connectors: Vec::new(),
+            extra_damping: vec![(0.0, 0.0); n],
             hooks,
             states: vec![SoilBodyState::default(); n],
             shapes: Vec::new(),
@@ -450,7 +457,7 @@ impl SoilContact {
             // hybrid's wheel on dry sand diverge; not understood yet (docs/soil.md).
             let implicit = matches!(b.owner, SoilOwner::Shoe(..));
             if implicit && s.contact_area_m2 > 0.0 {
-                let k = ke * s.contact_area_m2;
+                let stiff = ke * s.contact_area_m2;
                 let e = match b.underside {
                     Underside::Box { half_extents, .. } => 2.0 * half_extents.x.max(half_extents.y),
                     Underside::Wheel {
@@ -464,9 +471,10 @@ impl SoilContact {
                 let m = rb.mass().max(1e-9);
                 let i = rb.mass_properties().local_mprops.principal_inertia();
                 let i_min = i.x.min(i.y).min(i.z).max(1e-9);
-                lin += k * dt / m;
-                ang += k * e * e / 12.0 * dt / i_min;
+                lin += stiff * dt / m;
+                ang += stiff * e * e / 12.0 * dt / i_min;
             }
+            self.extra_damping[k] = (lin - base_lin, ang - base_ang);
             if implicit {
                 rb.set_linear_damping(lin);
                 rb.set_angular_damping(ang);
@@ -479,6 +487,23 @@ impl SoilContact {
                 rb.add_force(rapier3d_f64::math::Vector::new(f.x, f.y, f.z), false);
                 rb.add_torque(rapier3d_f64::math::Vector::new(m.x, m.y, m.z), false);
             }
+        }
+        // A light connector pinned between two soil-damped shoes jitters unless the chain is
+        // damped at one rate: it takes the larger of its neighbours' rates.
+        let (base_lin, base_ang) = if aids.enabled {
+            (
+                aids.track_linear_damping_per_s,
+                aids.track_angular_damping_per_s,
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        for &(h, a, b) in &self.connectors {
+            let (la, aa) = self.extra_damping[a];
+            let (lb, ab) = self.extra_damping[b];
+            let rb = &mut world.bodies[h];
+            rb.set_linear_damping(base_lin + la.max(lb));
+            rb.set_angular_damping(base_ang + aa.max(ab));
         }
         Ok(())
     }
@@ -534,7 +559,18 @@ pub(crate) fn build(sim: &mut crate::Simulation) -> Result<Option<SoilContact>, 
             }
         }
     }
-    let soil = SoilContact::new(patches, bodies, sim.ground_collider)?;
+    let mut connectors = Vec::new();
+    let mut offset = 0;
+    for side in &sim.tracks {
+        let n = side.links.len();
+        for k in 0..n {
+            // chain = [shoe 0, connector 0, shoe 1, …]: connector k sits between shoes k and k+1.
+            connectors.push((side.chain[2 * k + 1], offset + k, offset + (k + 1) % n));
+        }
+        offset += n;
+    }
+    let mut soil = SoilContact::new(patches, bodies, sim.ground_collider)?;
+    soil.connectors = connectors;
     let dt = sim.world.integration_parameters.dt;
     if let Some(st) = soil.stability(dt)
         && st.omega_dt > SOIL_MAX_OMEGA_DT
