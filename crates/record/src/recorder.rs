@@ -213,6 +213,8 @@ enum Packet {
     },
     /// The track series at one time.
     Track { ns: u64, msg: Box<TrackMsg> },
+    /// The soil's sinkage map and per-shoe series at one time.
+    Soil(Box<crate::soil::SoilSample>),
     /// The bodies' world poses at one time, in the order of `names`.
     Frame { ns: u64, poses: Vec<Isometry3<f64>> },
     /// The end: the result message and the closing metadata.
@@ -241,6 +243,7 @@ struct Sink {
     hull: JsonChannel<HullMsg>,
     ground: JsonChannel<GroundMsg>,
     track: Option<JsonChannel<TrackMsg>>,
+    soil: Option<crate::soil::SoilChannels>,
     result: JsonChannel<ResultMsg>,
     context: Arc<Context>,
     names: Vec<String>,
@@ -302,6 +305,11 @@ impl Sink {
             Packet::Track { ns, msg } => {
                 if let Some(channel) = &self.track {
                     channel.log(&msg, ns, &mut self.buf, file)?;
+                }
+            }
+            Packet::Soil(sample) => {
+                if let Some(channels) = &self.soil {
+                    channels.log(&sample);
                 }
             }
             Packet::Frame { ns, poses } => {
@@ -402,6 +410,7 @@ pub struct Recorder {
     frames: Sampler,
     series: Sampler,
     track_samples: Sampler,
+    soil: Option<crate::soil::SoilSampler>,
     started: bool,
     last_ns: Option<u64>,
     last_frame_ns: Option<u64>,
@@ -494,6 +503,7 @@ impl Recorder {
             frames: Sampler::new(Some(options.rate_hz)),
             series: Sampler::new(options.series_rate_hz),
             track_samples: Sampler::new(Some(options.track_rate_hz)),
+            soil: crate::soil::SoilSampler::new(scene),
             started: false,
             last_ns: None,
             last_frame_ns: None,
@@ -537,7 +547,19 @@ impl Recorder {
         if self.frames.due(ns) {
             self.write_frame(sim, ns)?;
         }
+        self.write_soil(sim, ns, false)?;
         Ok(())
+    }
+
+    fn write_soil(&mut self, sim: &Simulation, ns: u64, force: bool) -> Result<(), RecordError> {
+        let sample = match self.soil.as_mut() {
+            Some(sampler) => sampler.sample(sim, ns, force, &self.temp_path)?,
+            None => None,
+        };
+        match sample {
+            Some(sample) => self.send(Packet::Soil(Box::new(sample))),
+            None => Ok(()),
+        }
     }
 
     /// Write a 3D frame and the series now, whatever the rates (for the last state of a run,
@@ -554,6 +576,7 @@ impl Recorder {
         if self.last_frame_ns != Some(ns) {
             self.write_frame(sim, ns)?;
         }
+        self.write_soil(sim, ns, true)?;
         Ok(())
     }
 
@@ -809,6 +832,7 @@ fn open_sink(
     let hull = JsonChannel::new(&context, temp_path)?;
     let ground = JsonChannel::new(&context, temp_path)?;
     let result = JsonChannel::new(&context, temp_path)?;
+    let soil = crate::soil::SoilChannels::new(&context, scene, temp_path)?;
 
     let s = &scene.solver;
     let mut solver = BTreeMap::new();
@@ -856,6 +880,7 @@ fn open_sink(
         hull,
         ground,
         track: None,
+        soil,
         result,
         context,
         names: Vec::new(),
