@@ -22,6 +22,33 @@ pub struct SceneFile {
     pub outputs: OutputsFile,
     pub reference: Option<ReferenceFile>,
     pub expect: Option<ExpectFile>,
+    /// The drive-over experiment (docs/instrumented-pad.md).
+    pub drive: Option<DriveFile>,
+}
+
+/// `[drive]`: after settling, the sprockets drive the vehicle forward at creep speed.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveFile {
+    /// Creep speed, km/h (forward).
+    pub speed_kmh: f64,
+    /// Distance to travel, m.
+    pub distance_m: f64,
+    /// Time over which the sprocket speed ramps up from rest, s (default 1).
+    pub ramp_s: Option<f64>,
+    /// Torque limit of each sprocket's speed control, kN·m (default: the traction limit, ground
+    /// friction times half the weight times the pin-circle radius).
+    pub max_sprocket_torque_knm: Option<f64>,
+}
+
+/// `[track.instrumented_pad]`: the shoe fitted with the weighing platform and tension link.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InstrumentedPadFile {
+    /// `"left"` or `"right"`.
+    pub side: String,
+    /// Shoe number along the loop, 1 to `shoes_per_side` (the recorder's `shoe_L1` … numbering).
+    pub shoe: u32,
 }
 
 #[derive(Debug, Deserialize)]
@@ -207,6 +234,8 @@ pub struct TrackFile {
     pub return_rollers: Vec<TrackWheelFile>,
     /// Solver settings that replace `[solver]`'s when the track is simulated.
     pub solver: Option<TrackSolverFile>,
+    /// The instrumented pad (docs/instrumented-pad.md).
+    pub instrumented_pad: Option<InstrumentedPadFile>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -69,6 +69,31 @@ pub struct Scene {
     pub reference: Option<WheelLoadTable>,
     /// What a run must show (empty when the scene has no `[expect]`).
     pub expect: Expectations,
+    /// The drive-over experiment after settling, when the scene has a `[drive]` section.
+    pub drive: Option<Drive>,
+}
+
+/// The drive-over experiment (`[drive]`): the settled vehicle is driven forward by its sprockets
+/// (speed-controlled) at creep speed for a distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Drive {
+    /// Forward speed, m/s.
+    pub speed_mps: f64,
+    /// Distance to travel, m.
+    pub distance_m: f64,
+    /// Ramp of the sprocket speed from rest, s.
+    pub ramp_s: f64,
+    /// Torque limit of each sprocket's speed control, N·m (`None`: the traction limit).
+    pub max_sprocket_torque_nm: Option<f64>,
+}
+
+/// The instrumented pad: one shoe of one side (`[track.instrumented_pad]`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InstrumentedPad {
+    /// Side.
+    pub side: Side,
+    /// Shoe number along that side's loop, 1-based.
+    pub shoe: u32,
 }
 
 /// The file a scene was read from, and its text.
@@ -300,6 +325,8 @@ pub struct Track {
     pub return_rollers: Vec<Roller>,
     /// Solver settings for the run with the track (each `None` keeps `[solver]`'s).
     pub solver: TrackSolver,
+    /// The instrumented pad, when the scene has one.
+    pub instrumented_pad: Option<InstrumentedPad>,
 }
 
 /// Solver settings that replace the scene's when the track is simulated.

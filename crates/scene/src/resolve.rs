@@ -90,7 +90,13 @@ impl Resolver<'_> {
             Some(e) => self.expect(e, &vehicle, reference.is_some())?,
             None => Expectations::default(),
         };
+        let drive = file
+            .drive
+            .as_ref()
+            .map(|d| self.drive(d, track.is_some()))
+            .transpose()?;
         Ok(Scene {
+            drive,
             expect,
             name: file
                 .name
@@ -781,9 +787,69 @@ impl Resolver<'_> {
                         .transpose()?,
                 },
             },
+            instrumented_pad: t
+                .instrumented_pad
+                .as_ref()
+                .map(|p| self.instrumented_pad(p, t.shoes_per_side))
+                .transpose()?,
         };
         self.check_loop(&track, vehicle)?;
         Ok(track)
+    }
+
+    fn instrumented_pad(&self, p: &InstrumentedPadFile, shoes: u32) -> R<InstrumentedPad> {
+        let k = "track.instrumented_pad";
+        let side = match p.side.as_str() {
+            "left" => Side::Left,
+            "right" => Side::Right,
+            other => {
+                return Err(self.err(
+                    format!("{k}.side"),
+                    format!("must be \"left\" or \"right\", got \"{other}\""),
+                ));
+            }
+        };
+        if p.shoe < 1 || p.shoe > shoes {
+            return Err(self.err(
+                format!("{k}.shoe"),
+                format!(
+                    "must be a shoe of the loop, 1 to {shoes} (track.shoes_per_side), got {}",
+                    p.shoe
+                ),
+            ));
+        }
+        Ok(InstrumentedPad { side, shoe: p.shoe })
+    }
+
+    fn drive(&self, d: &DriveFile, has_track: bool) -> R<Drive> {
+        if !has_track {
+            return Err(self.err(
+                "drive",
+                "the drive-over is driven by the track's sprockets: the scene needs a [track]",
+            ));
+        }
+        let speed = self.positive("drive.speed_kmh", d.speed_kmh)?;
+        if speed > 20.0 {
+            return Err(self.err(
+                "drive.speed_kmh",
+                format!("the drive-over is a creep at walking pace: at most 20 km/h, got {speed}"),
+            ));
+        }
+        Ok(Drive {
+            speed_mps: speed / 3.6,
+            distance_m: self.positive("drive.distance_m", d.distance_m)?,
+            ramp_s: match d.ramp_s {
+                Some(v) => self.non_negative("drive.ramp_s", v)?,
+                None => 1.0,
+            },
+            max_sprocket_torque_nm: d
+                .max_sprocket_torque_knm
+                .map(|v| {
+                    self.positive("drive.max_sprocket_torque_knm", v)
+                        .map(|v| v * 1e3)
+                })
+                .transpose()?,
+        })
     }
 
     /// The loop must close at the design pose (level hull at the design clearance, every road wheel
