@@ -31,12 +31,14 @@
 
 #![warn(missing_docs)]
 
+mod drive;
 mod error;
 mod options;
 mod settle;
 mod track;
 mod world;
 
+pub use drive::{DRIVE_MAX_PIN_GAP_M, DRIVE_SLACK_S, DriveReport};
 pub use error::SimError;
 pub use options::{SettlingAids, SimOptions};
 pub use settle::{
@@ -44,7 +46,10 @@ pub use settle::{
     TRACK_PENETRATION_TOL_M, TRACK_PIN_GAP_TOL_M, TRACK_REACTION_TOL_REL, TRACK_SPEED_TOL_MPS,
 };
 pub use track::sensors::PerSide;
-pub use track::{TrackReport, TrackSideReport};
+pub use track::{
+    PadFootprint, PadGroundSource, PadReading, PlatformDown, RigidGround, TrackReport, TrackRun,
+    TrackSideReport, WheelOnShoe,
+};
 pub use world::{
     BodyKind, BodyShape, BodyView, HullState, LIFT_OFF_LOAD_REL, LIFT_OFF_PERSIST_S,
     MAX_HULL_EXCURSION_M, MAX_HULL_SPEED_MPS, STOP_MARGIN_RAD, STOP_PERSIST_S, Sensors, Simulation,

@@ -177,7 +177,7 @@ pub(crate) struct SimStation {
     arm: RigidBodyHandle,
     /// Colliders whose contacts make the wheel load: the ground ball without a track, the tread
     /// balls on the shoes with one.
-    wheel_colliders: Vec<ColliderHandle>,
+    pub(crate) wheel_colliders: Vec<ColliderHandle>,
     joint: ImpulseJointHandle,
     /// Joint axis in hull coordinates (`+y` leading, `−y` trailing): positive torque about it
     /// increases β.
@@ -232,6 +232,13 @@ pub struct Simulation {
     pub(crate) tracks: Vec<crate::track::TrackSide>,
     /// The track-augmented statics used for the start pose (see [`Simulation::track_statics`]).
     pub(crate) track_statics: Option<Equilibrium>,
+    /// The instrumented pad, when the scene has one and the track is simulated.
+    pub(crate) pad: Option<crate::track::pad::PadChoice>,
+    /// Where the drive-over started (None before it).
+    pub(crate) drive_origin: Option<crate::drive::DriveOrigin>,
+    /// Extra distance the hull may travel from its start before it counts as diverged, m (the
+    /// drive's distance).
+    pub(crate) excursion_allowance_m: f64,
 }
 
 /// Damping ratio of the dynamic–dynamic (track) contacts when `[track.solver]` does not give one.
@@ -608,7 +615,23 @@ impl Simulation {
             }
         }
 
+        let pad = match scene.track.as_ref().and_then(|t| t.instrumented_pad) {
+            Some(p) => Some(crate::track::pad::PadChoice {
+                track: tracks
+                    .iter()
+                    .position(|t| t.side == p.side)
+                    .ok_or_else(|| {
+                        SimError::Scene("the instrumented pad's side has no track".into())
+                    })?,
+                shoe: p.shoe as usize - 1,
+                source: Box::new(crate::track::pad::RigidGround),
+            }),
+            None => None,
+        };
         let mut sim = Simulation {
+            pad,
+            drive_origin: None,
+            excursion_allowance_m: 0.0,
             world,
             hull,
             ground_collider,
@@ -756,6 +779,14 @@ impl Simulation {
         })
     }
 
+    /// The name of a body (`wheel_L3`), when it is one of the vehicle's.
+    pub(crate) fn body_name(&self, handle: RigidBodyHandle) -> Option<&str> {
+        self.bodies
+            .iter()
+            .find(|b| b.handle == handle)
+            .map(|b| b.name.as_str())
+    }
+
     /// Arm angle (from the joint) and its rate relative to the hull.
     fn arm_state(&self, s: &SimStation) -> (f64, f64) {
         let hb = &self.world.bodies[self.hull];
@@ -873,11 +904,10 @@ impl Simulation {
             });
         }
         let dist = (hb.translation() - self.start_origin).length();
-        if dist > MAX_HULL_EXCURSION_M {
+        let limit = MAX_HULL_EXCURSION_M + self.excursion_allowance_m;
+        if dist > limit {
             return Err(SimError::Diverged {
-                what: format!(
-                    "the hull is {dist:.1} m from where it started (limit {MAX_HULL_EXCURSION_M} m)"
-                ),
+                what: format!("the hull is {dist:.1} m from where it started (limit {limit} m)"),
                 time_s: self.time_s,
             });
         }

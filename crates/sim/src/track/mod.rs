@@ -9,6 +9,7 @@
 
 pub(crate) mod idler;
 pub(crate) mod layout;
+pub(crate) mod pad;
 pub(crate) mod roller;
 pub(crate) mod sensors;
 pub(crate) mod shoe;
@@ -17,6 +18,9 @@ pub(crate) mod sprocket;
 use rapier3d_f64::prelude::*;
 use tracksim_scene::{Side, Track};
 
+pub use pad::{
+    PadFootprint, PadGroundSource, PadReading, PlatformDown, RigidGround, TrackRun, WheelOnShoe,
+};
 pub use sensors::{TrackReport, TrackSideReport};
 
 /// Collision groups of the track model (the no-track wheels and the ground use groups 3 and 4).
@@ -426,6 +430,7 @@ impl crate::Simulation {
     pub fn track_report(&self) -> Option<TrackReport> {
         let [l, r] = self.track_sides()?;
         let t = &self.tracks[0].track;
+        let n = t.shoes_per_side as usize;
         Some(TrackReport {
             shoes_per_side: t.shoes_per_side,
             max_pin_gap_m: l.max_pin_gap_m.max(r.max_pin_gap_m),
@@ -461,6 +466,14 @@ impl crate::Simulation {
             shoe_pressure_pa: sensors::PerSide {
                 left: l.shoe_pressure_pa,
                 right: r.shoe_pressure_pa,
+            },
+            shoe_run: sensors::PerSide {
+                left: (0..n).map(|k| self.track_run(0, k)).collect(),
+                right: (0..n).map(|k| self.track_run(1, k)).collect(),
+            },
+            wheel_on_shoe: sensors::PerSide {
+                left: self.wheels_on_shoes(0),
+                right: self.wheels_on_shoes(1),
             },
         })
     }

@@ -78,6 +78,11 @@ pub struct TrackReport {
     pub idler_top_strand_tension_n: PerSide<f64>,
     /// Loop force-balance residual, N.
     pub loop_force_residual_n: PerSide<f64>,
+    /// Part of the loop each shoe is in (`bottom`, `top`, `sprocket`, `idler`, `front`, `rear`).
+    pub shoe_run: PerSide<Vec<super::pad::TrackRun>>,
+    /// Every road wheel's normal force on every shoe it stands on (the instrumented pad's
+    /// platform-up reading, for every shoe).
+    pub wheel_on_shoe: PerSide<Vec<super::pad::WheelOnShoe>>,
 }
 
 /// Sum over the contact pairs of `collider` of the force the contacts put on it (world), N, and
@@ -167,13 +172,25 @@ pub(crate) fn max_penetration(world: &PhysicsWorld) -> f64 {
     pen
 }
 
-/// Compute one side's sensors from the last step.
-pub(crate) fn read_side(
+/// The pin forces of one loop from the last step, in the track plane (hull x, z).
+pub(crate) struct ChainForces {
+    /// Force of pin j on chain body j+1 (from body j), N, `[x, z]` in the hull frame.
+    pub(crate) force_n: Vec<[f64; 2]>,
+    /// Unit direction of each chain body from its rear pin to its front pin, `[x, z]`.
+    pub(crate) dirs: Vec<[f64; 2]>,
+    /// Tension at each pin, N: `−F_j` along the mean direction of the two bodies it joins.
+    pub(crate) tension_n: Vec<f64>,
+    /// Norm of the sum of the bodies' net external forces, N.
+    pub(crate) residual_n: f64,
+}
+
+/// Pin forces of one loop from every body's Newton–Euler balance over the last step.
+pub(crate) fn chain_forces(
     world: &PhysicsWorld,
     hull: RigidBodyHandle,
     side: &TrackSide,
     dt: f64,
-) -> TrackSideReport {
+) -> ChainForces {
     let hr = *world.bodies[hull].rotation();
     let (ex, ey, ez) = (hr * Vector::X, hr * Vector::Y, hr * Vector::Z);
     let p2 = |v: Vector| [v.dot(ex), v.dot(ez)];
@@ -251,15 +268,38 @@ pub(crate) fn read_side(
     } else {
         [0.0, 0.0]
     };
+    let force: Vec<[f64; 2]> = (0..nb).map(|j| [x[0] + s[j][0], x[1] + s[j][1]]).collect();
     let tension: Vec<f64> = (0..nb)
         .map(|j| {
-            let f = [x[0] + s[j][0], x[1] + s[j][1]];
+            let f = force[j];
             let (t1, t2) = (dirs[j], dirs[(j + 1) % nb]);
             let t = [t1[0] + t2[0], t1[1] + t2[1]];
             let l = t[0].hypot(t[1]).max(1e-12);
             -(f[0] * t[0] + f[1] * t[1]) / l
         })
         .collect();
+    ChainForces {
+        force_n: force,
+        dirs,
+        tension_n: tension,
+        residual_n: residual,
+    }
+}
+
+/// Compute one side's sensors from the last step.
+pub(crate) fn read_side(
+    world: &PhysicsWorld,
+    hull: RigidBodyHandle,
+    side: &TrackSide,
+    dt: f64,
+) -> TrackSideReport {
+    let ChainForces {
+        dirs,
+        tension_n: tension,
+        residual_n: residual,
+        ..
+    } = chain_forces(world, hull, side, dt);
+    let nb = side.chain.len();
 
     let shoe_ground: Vec<f64> = side
         .links

@@ -1,0 +1,370 @@
+//! The instrumented track pad (section 5 of the paper, Figure 6): one shoe of the loop fitted with a
+//! weighing platform and a strain-gauge link between its two pins. Every step it reports
+//!
+//! - **platform up**: the force of the wheels (road wheels, idler, rollers) on its wheel path, the
+//!   sum of the solver's contact forces on the steel pad from the tread balls, along the pad's
+//!   normal (positive pressing the pad outwards, towards the ground on the bottom run);
+//! - **platform down**: the force of the ground on its ground face and its mean pressure over the
+//!   pad's footprint (`pad_length × width`), from a [`PadGroundSource`]: on the rigid halfspace the
+//!   solver's contact forces; a soil model plugs in its own ([`Simulation::set_pad_ground_source`]);
+//! - **link tension**: the axial force of the link between its two pins, the mean of the two pin
+//!   forces (from the bodies' Newton–Euler balances, [`super::sensors`]) along the shoe's pin line;
+//! - where on the loop it is ([`TrackRun`]) and which wheel stands on it.
+
+use rapier3d_f64::prelude::*;
+use tracksim_scene::Side;
+
+use super::sensors::{self, ChainForces};
+use crate::Simulation;
+
+/// Which part of the loop a shoe is in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrackRun {
+    /// The bottom run, on the ground under the road wheels (the shoe's inside faces up).
+    Bottom,
+    /// The top run, back over the return rollers (the inside faces down).
+    Top,
+    /// Wrapped on the sprocket (both pins on its pin circle).
+    Sprocket,
+    /// Wrapped on the idler (both pins on the circle of a shoe tangent to it).
+    Idler,
+    /// An inclined strand ahead of the hull's middle (between the front road wheel and the front
+    /// sprocket or idler).
+    Front,
+    /// An inclined strand behind the hull's middle.
+    Rear,
+}
+
+impl TrackRun {
+    /// `bottom`, `top`, `sprocket`, `idler`, `front`, `rear`.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrackRun::Bottom => "bottom",
+            TrackRun::Top => "top",
+            TrackRun::Sprocket => "sprocket",
+            TrackRun::Idler => "idler",
+            TrackRun::Front => "front",
+            TrackRun::Rear => "rear",
+        }
+    }
+}
+
+/// The pad's footprint and the rigid ground's contact force on it, for a [`PadGroundSource`].
+#[derive(Clone, Debug)]
+pub struct PadFootprint {
+    /// World position of the pad's ground face centre, m.
+    pub centre_m: [f64; 3],
+    /// World direction of the pad's outward normal (from the wheel path towards the ground face).
+    pub outward: [f64; 3],
+    /// World direction along the track (rear pin to front pin).
+    pub along: [f64; 3],
+    /// Pad length along the track, m.
+    pub length_m: f64,
+    /// Pad width across the track, m.
+    pub width_m: f64,
+    /// Normal force of the rigid ground on the ground face from the solver's contacts, N (world z,
+    /// positive upwards).
+    pub rigid_contact_n: f64,
+}
+
+/// What the platform reads when it faces the ground.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct PlatformDown {
+    /// Normal force of the ground on the pad, N.
+    pub force_n: f64,
+    /// Mean pressure over the footprint, Pa.
+    pub pressure_pa: f64,
+}
+
+/// Where the platform-down reading comes from: the rigid ground's contacts ([`RigidGround`]), or
+/// a soil model that sums its node pressures under the footprint.
+pub trait PadGroundSource: Send {
+    /// Name written in the trace (`rigid`, `soil`, …).
+    fn name(&self) -> &'static str;
+    /// The ground's force and mean pressure on the pad now.
+    fn platform_down(&self, pad: &PadFootprint) -> PlatformDown;
+}
+
+/// The rigid halfspace: the solver's ground contact force on the ground face, over the footprint.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RigidGround;
+
+impl PadGroundSource for RigidGround {
+    fn name(&self) -> &'static str {
+        "rigid"
+    }
+    fn platform_down(&self, pad: &PadFootprint) -> PlatformDown {
+        PlatformDown {
+            force_n: pad.rigid_contact_n,
+            pressure_pa: pad.rigid_contact_n / (pad.length_m * pad.width_m),
+        }
+    }
+}
+
+/// One reading of the instrumented pad.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PadReading {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Distance the vehicle has driven since the drive-over started (0 before), m.
+    pub distance_m: f64,
+    /// `left` or `right`.
+    pub side: &'static str,
+    /// Shoe number along the loop, 1-based.
+    pub shoe: u32,
+    /// Body name (`shoe_L12`).
+    pub body: String,
+    /// Wheels on the platform, along its normal, N.
+    pub platform_up_n: f64,
+    /// Ground on the pad, N.
+    pub platform_down_n: f64,
+    /// Mean pressure of the pad on the ground, Pa.
+    pub pressure_pa: f64,
+    /// Where the platform-down reading comes from (`rigid`).
+    pub ground_source: &'static str,
+    /// Axial force of the link between the shoe's two pins, N (positive in tension).
+    pub link_tension_n: f64,
+    /// Part of the loop the pad is in.
+    pub run: TrackRun,
+    /// Bodies touching the platform (`wheel_L3`, `idler_L`, `roller_L2`), comma separated; empty
+    /// when none.
+    pub on_pad: String,
+    /// The pad centre in hull coordinates (x forward, z up), m.
+    pub hull_x_m: f64,
+    /// See `hull_x_m`.
+    pub hull_z_m: f64,
+}
+
+/// One road wheel standing on one shoe: the normal force of the wheel's treads on the shoe's wheel
+/// path, and where the wheel stands on it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct WheelOnShoe {
+    /// Station label (`L3`).
+    pub station: String,
+    /// Shoe number along the loop, 1-based.
+    pub shoe: u32,
+    /// Normal force of the wheel on the shoe, N.
+    pub force_n: f64,
+    /// Wheel centre ahead of the shoe centre along the track, m (0: centred).
+    pub offset_m: f64,
+}
+
+/// Resolved choice of the pad in a built simulation.
+pub(crate) struct PadChoice {
+    /// Index into `Simulation::tracks`.
+    pub(crate) track: usize,
+    /// 0-based shoe index.
+    pub(crate) shoe: usize,
+    pub(crate) source: Box<dyn PadGroundSource>,
+}
+
+fn arr(v: Vector) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl Simulation {
+    /// The instrumented pad's body name (`shoe_L12`), when the scene has one and the track is
+    /// simulated.
+    pub fn instrumented_pad_body(&self) -> Option<String> {
+        let p = self.pad.as_ref()?;
+        let letter = match self.tracks[p.track].side {
+            Side::Left => 'L',
+            Side::Right => 'R',
+        };
+        Some(format!("shoe_{letter}{}", p.shoe + 1))
+    }
+
+    /// Replace the platform-down source (the rigid ground's contacts by default), e.g. by a soil
+    /// model's node pressures.
+    pub fn set_pad_ground_source(&mut self, source: Box<dyn PadGroundSource>) {
+        if let Some(p) = self.pad.as_mut() {
+            p.source = source;
+        }
+    }
+
+    /// The instrumented pad's reading from the last step (`None` without one).
+    pub fn instrumented_pad(&self) -> Option<PadReading> {
+        let p = self.pad.as_ref()?;
+        let side = &self.tracks[p.track];
+        let dt = self.dt_s();
+        let world = &self.world;
+        let link = &side.links[p.shoe];
+        let shoe = &world.bodies[link.shoe];
+        let pose = *shoe.position();
+        let ez = pose.rotation * Vector::Z;
+        let ex = pose.rotation * Vector::X;
+
+        // Platform up: contacts on the steel pad from anything but the ground.
+        let steel = link.shoe_colliders[0];
+        let mut up = 0.0;
+        let mut on_pad: Vec<&str> = Vec::new();
+        for pair in world.narrow_phase.contact_pairs_with(steel) {
+            let other = if pair.collider1 == steel {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            if other == side.ground {
+                continue;
+            }
+            let sign = if pair.collider2 == steel { 1.0 } else { -1.0 };
+            let mut f = Vector::ZERO;
+            for man in pair.solver_manifolds() {
+                let n = man.data.normal;
+                for sc in &man.data.solver_contacts {
+                    let idx = sc.contact_indices()[0] as usize;
+                    if let Some(pt) = man.points.get(idx) {
+                        f += n * (sign * pt.data.impulse / dt);
+                    }
+                }
+            }
+            let fn_ = -f.dot(ez);
+            if fn_ > 0.0 {
+                up += fn_;
+                if let Some(name) = world.colliders[other]
+                    .parent()
+                    .and_then(|b| self.body_name(b))
+                    && !on_pad.contains(&name)
+                {
+                    on_pad.push(name);
+                }
+            }
+        }
+
+        // Platform down.
+        let rigid = sensors::ground_force(world, link.ground_face, side.ground, dt);
+        let t = &side.track;
+        let face = pose.transform_point(Vector::new(
+            0.0,
+            0.0,
+            0.5 * t.pad_thickness_m - t.thickness_m(),
+        ));
+        let down = p.source.platform_down(&PadFootprint {
+            centre_m: arr(face),
+            outward: arr(-ez),
+            along: arr(ex),
+            length_m: t.pad_length_m,
+            width_m: t.width_m,
+            rigid_contact_n: rigid,
+        });
+
+        // Link tension: the mean of the two pin forces on the shoe along its pin line.
+        let ChainForces { force_n, dirs, .. } = sensors::chain_forces(world, self.hull, side, dt);
+        let nb = side.chain.len();
+        let j = 2 * p.shoe;
+        let (rear, front) = (force_n[(j + nb - 1) % nb], force_n[j]);
+        let u = dirs[j];
+        let link_tension = -0.5 * ((rear[0] + front[0]) * u[0] + (rear[1] + front[1]) * u[1]);
+
+        let hull = &world.bodies[self.hull];
+        let inv = hull.position().inverse();
+        let c = inv.transform_point(pose.translation);
+        Some(PadReading {
+            time_s: self.time_s,
+            distance_m: self.drive_distance_m(),
+            side: side.side.name(),
+            shoe: p.shoe as u32 + 1,
+            body: self.instrumented_pad_body().unwrap_or_default(),
+            platform_up_n: up,
+            platform_down_n: down.force_n,
+            pressure_pa: down.pressure_pa,
+            ground_source: p.source.name(),
+            link_tension_n: link_tension,
+            run: self.track_run(p.track, p.shoe),
+            on_pad: on_pad.join(","),
+            hull_x_m: c.x,
+            hull_z_m: c.z,
+        })
+    }
+
+    /// Every road wheel's normal force on every shoe it stands on, for track `track` (0 left,
+    /// 1 right), from the last step.
+    pub(crate) fn wheels_on_shoes(&self, track: usize) -> Vec<WheelOnShoe> {
+        let side = &self.tracks[track];
+        let dt = self.dt_s();
+        let world = &self.world;
+        let mut out = Vec::new();
+        for st in self.stations.iter().filter(|s| s.st.side == side.side) {
+            let Some(wheel) = st
+                .wheel_colliders
+                .first()
+                .and_then(|c| world.colliders[*c].parent())
+            else {
+                continue;
+            };
+            let wc = world.bodies[wheel].translation();
+            for (k, link) in side.links.iter().enumerate() {
+                let steel = link.shoe_colliders[0];
+                let pose = *world.bodies[link.shoe].position();
+                let ez = pose.rotation * Vector::Z;
+                let mut f = Vector::ZERO;
+                for c in &st.wheel_colliders {
+                    if let Some(pair) = world.narrow_phase.contact_pair(steel, *c) {
+                        let sign = if pair.collider2 == steel { 1.0 } else { -1.0 };
+                        f += pair.total_impulse() * (sign / dt);
+                    }
+                }
+                let fn_ = -f.dot(ez);
+                if fn_ > 0.0 {
+                    let ex = pose.rotation * Vector::X;
+                    out.push(WheelOnShoe {
+                        station: st.label.clone(),
+                        shoe: k as u32 + 1,
+                        force_n: fn_,
+                        offset_m: (wc - pose.translation).dot(ex),
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// Which part of its loop shoe `k` (0-based) of track `track` is in now.
+    pub(crate) fn track_run(&self, track: usize, k: usize) -> TrackRun {
+        let side = &self.tracks[track];
+        let world = &self.world;
+        let hull = &world.bodies[self.hull];
+        let inv = hull.position().inverse();
+        let t = &side.track;
+        let nb = side.chain.len();
+        let rear_pin = &side.pins[(2 * k + nb - 1) % nb];
+        let front_pin = &side.pins[2 * k];
+        let pr = inv.transform_point(
+            world.bodies[rear_pin.body2]
+                .position()
+                .transform_point(rear_pin.anchor2),
+        );
+        let pf = inv.transform_point(
+            world.bodies[front_pin.body1]
+                .position()
+                .transform_point(front_pin.anchor1),
+        );
+        let tol = 0.005 + 0.02 * t.pitch_m;
+        let on_circle = |centre: Vector, r: f64| {
+            let d = |p: Vector| ((p.x - centre.x).hypot(p.z - centre.z) - r).abs();
+            d(pr) < tol && d(pf) < tol
+        };
+        let sp = inv.transform_point(world.bodies[side.sprocket.body].translation());
+        if on_circle(sp, t.sprocket.pitch_radius_m) {
+            return TrackRun::Sprocket;
+        }
+        let id = inv.transform_point(world.bodies[side.idler.body].translation());
+        let r_idler =
+            (t.idler.radius_m + 0.5 * t.pad_thickness_m).hypot(0.5 * t.shoe_pin_spacing_m);
+        if on_circle(id, r_idler) {
+            return TrackRun::Idler;
+        }
+        let shoe = &world.bodies[side.links[k].shoe];
+        let inside = hull.rotation().inverse() * (*shoe.rotation() * Vector::Z);
+        if inside.z > 0.5 {
+            TrackRun::Bottom
+        } else if inside.z < -0.5 {
+            TrackRun::Top
+        } else if 0.5 * (pr.x + pf.x) > 0.0 {
+            TrackRun::Front
+        } else {
+            TrackRun::Rear
+        }
+    }
+}
