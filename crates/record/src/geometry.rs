@@ -84,6 +84,17 @@ pub(crate) fn parent_frame(name: &str, kind: BodyKind, names: &[String]) -> Stri
 }
 
 fn shape_primitives(shape: &BodyShape, kind: BodyKind, entity: &mut SceneEntity) {
+    shape_primitives_coloured(shape, kind, color(Some(kind)), entity)
+}
+
+fn shape_primitives_coloured(
+    shape: &BodyShape,
+    kind: BodyKind,
+    body_color: Color,
+    entity: &mut SceneEntity,
+) {
+    let color = |_: Option<BodyKind>| body_color;
+    let _ = kind;
     match shape {
         BodyShape::Box { centre_m, size_m } => entity.cubes.push(CubePrimitive {
             pose: Some(fg_pose(&Isometry3::translation(
@@ -158,6 +169,8 @@ fn shape_primitives(shape: &BodyShape, kind: BodyKind, entity: &mut SceneEntity)
 /// ground plate in `world`, as one scene update at `ns`.
 pub(crate) fn scene_update(sim: &Simulation, ns: u64) -> SceneUpdate {
     let ts = timestamp(ns);
+    // The instrumented pad's shoe in a colour of its own.
+    let pad = sim.instrumented_pad_body();
     let mut entities: Vec<SceneEntity> = sim
         .bodies()
         .map(|b| {
@@ -169,7 +182,13 @@ pub(crate) fn scene_update(sim: &Simulation, ns: u64) -> SceneUpdate {
                 frame_locked: true,
                 ..SceneEntity::default()
             };
-            shape_primitives(b.shape, b.kind, &mut e);
+            if pad.as_deref() == Some(b.name) {
+                let [r, g, bl, a] = crate::pad::PAD_COLOR_RGBA;
+                let c = Color { r, g, b: bl, a };
+                shape_primitives_coloured(b.shape, b.kind, c, &mut e);
+            } else {
+                shape_primitives(b.shape, b.kind, &mut e);
+            }
             e
         })
         .collect();

@@ -11,6 +11,7 @@
 //! | `/stations` | JSON, `tracksim.Stations` | every step: per station `load_n`, `beta_deg`, `spring_torque_nm`, … |
 //! | `/hull` | JSON, `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
 //! | `/ground` | JSON, `tracksim.Ground` | every step: `ground_reaction_n`, `weight_n`, `reaction_error_rel` |
+//! | `/pad` | JSON, `tracksim.Pad` | every step, with an instrumented pad ([`pad`]): platform up/down, pressure, link tension, distance, run |
 //! | `/result` | JSON, `tracksim.Result` | once, at the end: `status` and the run's summary |
 //!
 //! Log times are the simulated time in ns (never decreasing). Metadata records: `scene` (the scene
@@ -24,6 +25,7 @@
 mod error;
 pub mod geometry;
 pub mod messages;
+pub mod pad;
 mod recorder;
 
 pub use error::RecordError;

@@ -217,6 +217,8 @@ pub struct Recorder {
     hull: JsonChannel<HullMsg>,
     ground: JsonChannel<GroundMsg>,
     result: JsonChannel<ResultMsg>,
+    /// The instrumented pad's series (crate::pad), when the scene has one.
+    pad: Option<crate::pad::PadChannel>,
     _context: Arc<Context>,
     frames: Sampler,
     series: Sampler,
@@ -303,6 +305,7 @@ impl Recorder {
         let hull = JsonChannel::new(&context, &temp_path)?;
         let ground = JsonChannel::new(&context, &temp_path)?;
         let result = JsonChannel::new(&context, &temp_path)?;
+        let pad = crate::pad::PadChannel::create(&context, scene, &temp_path)?;
 
         let s = &scene.solver;
         let mut solver = BTreeMap::new();
@@ -352,6 +355,7 @@ impl Recorder {
             hull,
             ground,
             result,
+            pad,
             _context: context,
             frames: Sampler::new(Some(options.rate_hz)),
             series: Sampler::new(options.series_rate_hz),
@@ -469,6 +473,9 @@ impl Recorder {
             .log(&HullMsg::from_sim(sim), ns, &mut self.buf, file)?;
         self.ground
             .log(&GroundMsg::from_sim(sim), ns, &mut self.buf, file)?;
+        if let Some(pad) = self.pad.as_mut() {
+            pad.log(sim, ns, file)?;
+        }
         self.series_count += 1;
         Ok(())
     }
