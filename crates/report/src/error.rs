@@ -42,6 +42,18 @@ pub enum ReportError {
         #[source]
         source: tracksim_scene::SceneError,
     },
+    /// A measured trace (CSV) is malformed.
+    #[error("{}:{line}{}: {message}", file.display(), column.as_ref().map_or(String::new(), |c| format!(": column `{c}`")))]
+    Csv {
+        /// The CSV file.
+        file: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// The column, when the error is about one.
+        column: Option<String>,
+        /// What is wrong.
+        message: String,
+    },
     /// A plot could not be drawn.
     #[error("{}: drawing the plot: {message}", file.display())]
     Plot {

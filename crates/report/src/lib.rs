@@ -22,6 +22,7 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod pad;
 mod plots;
 pub mod read;
 
@@ -89,12 +90,172 @@ pub struct ReportSummary {
     pub stations: Vec<StationRow>,
     /// Largest `|simulated/analytic − 1|` over the stations.
     pub max_load_error_vs_analytic_rel: Option<f64>,
+    /// The instrumented pad's drive-over, when the recording has one.
+    pub pad: Option<pad::PadAnalysis>,
+}
+
+/// The drive-over's analysis, its plot and its Markdown section, when the recording has a `/pad`
+/// series with a drive.
+fn pad_section(
+    rec: &Recording,
+    scene: &Scene,
+    out: &Path,
+    measured: Option<&Path>,
+) -> Result<Option<(pad::PadAnalysis, PathBuf, String)>, ReportError> {
+    if rec.pad.is_empty() {
+        if let Some(m) = measured {
+            return Err(ReportError::Content {
+                file: rec.path.clone(),
+                message: format!(
+                    "no /pad series (the scene has no [track.instrumented_pad] or the track was not simulated): nothing to compare {} with",
+                    m.display()
+                ),
+            });
+        }
+        return Ok(None);
+    }
+    let summary = rec
+        .result
+        .as_ref()
+        .map(|r| r.summary.clone())
+        .unwrap_or(serde_json::Value::Null);
+    let settle_end = summary["settle_sim_s"].as_f64().unwrap_or(0.0);
+    if summary["drive"].is_null() {
+        if let Some(m) = measured {
+            return Err(ReportError::Content {
+                file: rec.path.clone(),
+                message: format!(
+                    "the recording has no drive-over (no `drive` in its summary): nothing to compare {} with",
+                    m.display()
+                ),
+            });
+        }
+        return Ok(None);
+    }
+    let speed = summary["drive"]["speed_mps"].as_f64().unwrap_or(1.0);
+    let pad_length = scene.track.as_ref().map_or(0.15, |t| t.pad_length_m);
+    let mut a = pad::analyse(&rec.pad, &summary, settle_end, pad_length, &rec.path)?;
+    let trace = measured
+        .map(|m| pad::MeasuredTrace::read(m, speed))
+        .transpose()?;
+    let shift = trace.as_ref().map(|m| {
+        let (rows, shift) = pad::compare(&a, m);
+        a.measured = Some(rows);
+        shift
+    });
+    let png = out.join(pad::PAD_PNG);
+    let title = format!(
+        "{}: instrumented pad ({} shoe {}) drive-over",
+        scene.name, a.side, a.shoe
+    );
+    pad::plot(
+        &png,
+        &title,
+        &rec.pad,
+        settle_end,
+        &a,
+        trace.as_ref().zip(shift),
+    )?;
+    let mut md = String::new();
+    let _ = writeln!(md, "\n## Instrumented pad: drive-over (Figure 8)\n");
+    let _ = writeln!(
+        md,
+        "Pad: {} shoe {}, {} samples over {:.2} m driven; traces filtered with a {:.2} s centred \
+         moving average. Centred share of a wheel's load on one shoe: {:.3} (settled wheel {}, \
+         {:+.1} mm off the shoe centre). Road-wheel passages counted: {}; in order: {}.\n",
+        a.side,
+        a.shoe,
+        a.samples,
+        a.distance_m,
+        a.filter_s,
+        a.centred_share,
+        a.centred_share_from.0,
+        a.centred_share_from.1 * 1e3,
+        a.peaks_counted,
+        if a.peaks_in_order { "yes" } else { "**no**" }
+    );
+    let _ = writeln!(
+        md,
+        "| wheel | distance m | peak platform up kN | settled load kN | expected kN | difference | peak pressure kPa |\n|---|---|---|---|---|---|---|"
+    );
+    for p in &a.passages {
+        let _ = writeln!(
+            md,
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:+.1} % | {:.0} |",
+            p.station,
+            p.distance_m,
+            p.peak_platform_up_n * 1e-3,
+            p.settled_load_n * 1e-3,
+            p.expected_n * 1e-3,
+            p.error_rel * 100.0,
+            p.peak_pressure_pa * 1e-3
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n| run | samples | median tension kN | min kN | max kN |\n|---|---|---|---|---|"
+    );
+    for r in &a.runs {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.2} | {:.2} | {:.2} |",
+            r.run,
+            r.samples,
+            r.median_n * 1e-3,
+            r.min_n * 1e-3,
+            r.max_n * 1e-3
+        );
+    }
+    if let (Some(s), Some(e)) = (a.settled_top_run_tension_n, a.top_run_vs_settled_rel) {
+        let _ = writeln!(
+            md,
+            "\nSettled top-run tension {:.2} kN; the drive's top-run median is {:+.1} % from it. Largest step of the filtered tension between samples: {:.2} kN; largest gap between samples {:.4} s.",
+            s * 1e-3,
+            e * 100.0,
+            a.max_tension_step_n * 1e-3,
+            a.max_sample_gap_s
+        );
+    }
+    if let (Some(rows), Some(t)) = (&a.measured, &trace) {
+        let _ = writeln!(
+            md,
+            "\nMeasured trace `{}`, shifted {:+.3} m so that its first peak falls on the simulated first peak.\n\n| wheel | simulated kN | measured kN | simulated − measured | measured at m |\n|---|---|---|---|---|",
+            t.path.display(),
+            shift.unwrap_or(0.0)
+        );
+        for r in rows {
+            let _ = writeln!(
+                md,
+                "| {} | {:.2} | {} | {} | {} |",
+                r.station,
+                r.simulated_n * 1e-3,
+                r.measured_n
+                    .map_or("–".into(), |v| format!("{:.2}", v * 1e-3)),
+                r.difference_rel
+                    .map_or("–".into(), |v| format!("{:+.1} %", v * 100.0)),
+                r.measured_distance_m
+                    .map_or("–".into(), |v| format!("{v:.2}"))
+            );
+        }
+    }
+    let _ = writeln!(md, "\n![pad drive-over]({})", pad::PAD_PNG);
+    Ok(Some((a, png, md)))
 }
 
 /// Read `mcap_path` and write the plots and `report.md` into `out_dir` (created if missing).
 pub fn report(
     mcap_path: impl AsRef<Path>,
     out_dir: impl AsRef<Path>,
+) -> Result<ReportSummary, ReportError> {
+    report_with(mcap_path, out_dir, None)
+}
+
+/// [`report`], and, when the recording has an instrumented pad's drive-over, its analysis and the
+/// Figure 8 style plot ([`pad::PAD_PNG`]), with the measured trace `measured` (CSV) overlaid.
+pub fn report_with(
+    mcap_path: impl AsRef<Path>,
+    out_dir: impl AsRef<Path>,
+    measured: Option<&Path>,
 ) -> Result<ReportSummary, ReportError> {
     let rec = Recording::read(mcap_path.as_ref())?;
     let out = out_dir.as_ref();
@@ -106,7 +267,7 @@ pub fn report(
     let scene = rec.scene()?;
     let statics = tracksim_statics::solve(&scene.vehicle).ok();
     let rows = station_rows(&rec, &scene, statics.as_ref())?;
-    let pictures = vec![
+    let mut pictures = vec![
         out.join(WHEEL_LOADS_PNG),
         out.join(SETTLING_PNG),
         out.join(STIFFNESS_PNG),
@@ -114,6 +275,10 @@ pub fn report(
     plot_wheel_loads(&pictures[0], &scene, &rows)?;
     plot_settling(&pictures[1], &rec)?;
     plot_stiffness(&pictures[2], &scene, &rows)?;
+    let pad = pad_section(&rec, &scene, out, measured)?;
+    if let Some((_, p, _)) = &pad {
+        pictures.push(p.clone());
+    }
     let max_err = rows
         .iter()
         .map(|r| {
@@ -131,8 +296,12 @@ pub fn report(
         pictures,
         stations: rows,
         max_load_error_vs_analytic_rel: max_err,
+        pad: pad.as_ref().map(|p| p.0.clone()),
     };
-    let md = markdown(&rec, &scene, statics.as_ref(), &summary);
+    let mut md = markdown(&rec, &scene, statics.as_ref(), &summary);
+    if let Some((_, _, text)) = &pad {
+        md.push_str(text);
+    }
     write_atomic(&summary.markdown, md.as_bytes())?;
     Ok(summary)
 }

@@ -24,6 +24,8 @@ pub struct Recording {
     pub hull: Vec<HullMsg>,
     /// `/ground`, in time order.
     pub ground: Vec<GroundMsg>,
+    /// `/pad` (the instrumented pad), in time order; empty without one.
+    pub pad: Vec<tracksim_record::pad::PadMsg>,
     /// `/result`, when the run was finished.
     pub result: Option<ResultMsg>,
     /// Messages per topic (all topics, the 3D ones too).
@@ -65,6 +67,7 @@ impl Recording {
                 TOPIC_STATIONS => rec.stations.push(decode(&path, topic, &msg.data)?),
                 TOPIC_HULL => rec.hull.push(decode(&path, topic, &msg.data)?),
                 TOPIC_GROUND => rec.ground.push(decode(&path, topic, &msg.data)?),
+                tracksim_record::pad::TOPIC_PAD => rec.pad.push(decode(&path, topic, &msg.data)?),
                 TOPIC_RESULT => rec.result = Some(decode(&path, topic, &msg.data)?),
                 _ => {}
             }
