@@ -65,6 +65,7 @@ impl SimArgs {
             threads: self.threads,
             from_statics: self.from_statics,
             track: self.track,
+            no_track: self.no_track,
             quiet,
             mcap: self.mcap.clone(),
         })
@@ -78,10 +79,14 @@ pub struct ReportArgs {
     /// Folder for the plots and the Markdown summary (created if needed).
     #[arg(long)]
     pub out: PathBuf,
+    /// A measured instrumented-pad trace (CSV, docs/instrumented-pad.md) to overlay on the
+    /// drive-over plot and compare wheel by wheel.
+    #[arg(long, value_name = "FILE.csv")]
+    pub measured: Option<PathBuf>,
 }
 
 pub fn report(a: ReportArgs) -> Result<()> {
-    let summary = tracksim_report::report(&a.recording, &a.out)?;
+    let summary = tracksim_report::report_with(&a.recording, &a.out, a.measured.as_deref())?;
     for p in &summary.pictures {
         println!("wrote {}", p.display());
     }

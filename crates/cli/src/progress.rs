@@ -61,6 +61,29 @@ impl Progress {
         }
     }
 
+    /// Distance `distance_m` driven, `fraction` of the drive done.
+    pub fn update_distance(&mut self, distance_m: f64, fraction: f64) {
+        if self.quiet || self.started.elapsed() < SHOW_AFTER {
+            return;
+        }
+        if self.terminal {
+            self.update(0.0, fraction);
+            if let Some(bar) = &self.bar {
+                bar.set_message(format!("{distance_m:.2} m"));
+            }
+        } else if fraction >= self.next_line_fraction {
+            eprintln!(
+                "{}: {distance_m:.2} m driven ({:.0} %, {:.0} s wall)",
+                self.label,
+                100.0 * fraction,
+                self.started.elapsed().as_secs_f64()
+            );
+            while self.next_line_fraction <= fraction {
+                self.next_line_fraction += 0.1;
+            }
+        }
+    }
+
     /// The run is over.
     pub fn finish(&mut self) {
         if let Some(bar) = self.bar.take() {

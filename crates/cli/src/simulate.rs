@@ -18,8 +18,11 @@ pub struct RunChoices {
     pub threads: Option<u32>,
     /// Start from the analytic equilibrium.
     pub from_statics: bool,
-    /// Simulate the scene's track (it does not settle to its criteria yet: opt in).
+    /// Simulate the scene's track (it does not settle to its criteria yet: opt in). A scene with a
+    /// `[drive]` section implies it.
     pub track: bool,
+    /// Explicitly without the track (`--no-track`): a `[drive]` section is then skipped.
+    pub no_track: bool,
     /// No progress output.
     pub quiet: bool,
     /// Record the run to this MCAP file (else the scene's `outputs.mcap`, if any).
@@ -46,6 +49,8 @@ pub struct SimRun {
     pub statics: Option<Equilibrium>,
     /// The scene's expectations.
     pub verdicts: Vec<Verdict>,
+    /// The drive-over after settling, when the scene has a `[drive]` and the track was simulated.
+    pub drive: Option<tracksim_sim::DriveReport>,
 }
 
 impl SimRun {
@@ -58,7 +63,15 @@ impl SimRun {
 /// Settle one scene, recording it when asked.
 pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
     let mut scene = scene.clone();
-    if scene.track.is_some() && !choices.track {
+    // A drive-over is driven by the track's sprockets: its scene implies the track.
+    let drive_implied = scene.drive.is_some() && !choices.no_track;
+    if scene.drive.is_some() && choices.no_track && !choices.quiet {
+        eprintln!(
+            "{}: --no-track: settling only, without the scene's [drive] (the drive-over needs the track)",
+            scene.source.path
+        );
+    }
+    if scene.track.is_some() && !choices.track && !drive_implied {
         // The track model builds and holds its pins, but does not reach the settle criteria yet
         // (docs/track.md): it is opt-in until it does.
         if !choices.quiet {
@@ -129,12 +142,72 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
             return Err(anyhow::Error::from(e).context(format!("{}: settling", scene.source.path)));
         }
     };
+    let drive = match (&scene.drive, sim.has_track()) {
+        (Some(d), true) => {
+            if !report.settled {
+                if let Some(r) = recorder {
+                    let path = r.finish_with(
+                        tracksim_record::RunStatus::Failed("did not settle".into()),
+                        &serde_json::Value::Null,
+                    )?;
+                    eprintln!("wrote {} (the settle only)", path.display());
+                }
+                anyhow::bail!(
+                    "{}: the vehicle did not settle within settle.max_time_s = {} s: no drive-over from an unsettled start",
+                    scene.source.path,
+                    scene.settle.max_time_s
+                );
+            }
+            let label = format!("{} drive {:.1} m", scene.name, d.distance_m);
+            let mut progress = Progress::new(&label, choices.quiet);
+            let mut record_error = None;
+            let result = sim.drive(d, |sim, distance, fraction| {
+                progress.update_distance(distance, fraction);
+                if let Some(r) = recorder.as_mut()
+                    && let Err(e) = r.record(sim)
+                {
+                    record_error = Some(e);
+                    return false;
+                }
+                !INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+            });
+            progress.finish();
+            if let Some(e) = record_error {
+                return Err(
+                    anyhow::Error::from(e).context(format!("{}: recording", scene.source.path))
+                );
+            }
+            match result {
+                Ok(r) => Some(r),
+                Err(e) => {
+                    let interrupted = matches!(e, tracksim_sim::SimError::Interrupted { .. });
+                    if let Some(mut r) = recorder {
+                        r.record_now(&sim)?;
+                        let status = if interrupted {
+                            tracksim_record::RunStatus::Interrupted
+                        } else {
+                            tracksim_record::RunStatus::Failed(e.to_string())
+                        };
+                        let path = r.finish_with(status, &serde_json::Value::Null)?;
+                        eprintln!(
+                            "wrote {} (what was simulated until the run stopped)",
+                            path.display()
+                        );
+                    }
+                    return Err(anyhow::Error::from(e)
+                        .context(format!("{}: driving over the pad", scene.source.path)));
+                }
+            }
+        }
+        _ => None,
+    };
     let statics = tracksim_statics::solve(&scene.vehicle).ok();
     let verdicts = expect::evaluate(scene, &report, statics.as_ref());
     let run = SimRun {
         report,
         statics,
         verdicts,
+        drive,
     };
     if let Some(mut r) = recorder {
         r.record_now(&sim)?;
@@ -168,6 +241,8 @@ pub struct SettleJson {
     diagnostics: Diagnostics,
     /// The track's own results (null without a track).
     track: Option<tracksim_sim::TrackReport>,
+    /// The drive-over after settling (null without a `[drive]` or without the track).
+    drive: Option<tracksim_sim::DriveReport>,
     expectations: Vec<Verdict>,
 }
 
@@ -235,6 +310,7 @@ pub fn settle_json(scene: &Scene, run: &SimRun) -> SettleJson {
             .collect(),
         diagnostics: r.diagnostics.clone(),
         track: r.track.clone(),
+        drive: run.drive.clone(),
         expectations: run.verdicts.clone(),
     }
 }
@@ -298,6 +374,18 @@ pub fn settle_table(scene: &Scene, run: &SimRun) -> String {
         r.diagnostics.max_hull_speed_mps,
         r.diagnostics.load_drift_rel
     ));
+    if let Some(d) = &run.drive {
+        out.push_str(&format!(
+            "drive-over: {:.3} m in {:.2} s simulated ({} steps, {:.1} s wall) at {:.4} m/s mean ({:.4} m/s commanded), largest pin gap {:.2} mm\n",
+            d.distance_m,
+            d.drive_sim_s,
+            d.steps,
+            d.wall_s,
+            d.mean_speed_mps,
+            d.speed_mps,
+            d.max_pin_gap_m * 1e3
+        ));
+    }
     out
 }
 
