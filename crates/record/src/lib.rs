@@ -12,6 +12,7 @@
 //! | `/hull` | JSON, `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
 //! | `/ground` | JSON, `tracksim.Ground` | every step: `ground_reaction_n`, `weight_n`, `reaction_error_rel` |
 //! | `/track` | JSON, `tracksim.Track` | every step, with a track: per side the pin tensions, shoe ground forces and pressures, tensioner force and travel |
+//! | `/pad` | JSON, `tracksim.Pad` | every step, with an instrumented pad ([`pad`]): platform up/down, pressure, link tension, distance, run |
 //! | `/result` | JSON, `tracksim.Result` | once, at the end: `status` and the run's summary |
 //! | `/soil/grid`, `/soil/shoes` | `foxglove.Grid`, JSON `tracksim.SoilShoes` | with soil patches: the sinkage map and per-shoe pressure ([`soil`]) |
 //!
@@ -27,6 +28,7 @@
 mod error;
 pub mod geometry;
 pub mod messages;
+pub mod pad;
 mod recorder;
 pub mod soil;
 

@@ -21,6 +21,7 @@ use crate::geometry;
 use crate::messages::{
     GroundMsg, HullMsg, ResultMsg, Series, StationsMsg, TOPIC_SCENE, TOPIC_TF, TrackMsg,
 };
+use crate::pad::PadMsg;
 
 /// Metadata record with the scene file (`path`, `text`).
 pub const METADATA_SCENE: &str = "scene";
@@ -210,6 +211,7 @@ enum Packet {
         stations: StationsMsg,
         hull: HullMsg,
         ground: GroundMsg,
+        pad: Option<Box<PadMsg>>,
     },
     /// The track series at one time.
     Track { ns: u64, msg: Box<TrackMsg> },
@@ -244,6 +246,8 @@ struct Sink {
     ground: JsonChannel<GroundMsg>,
     track: Option<JsonChannel<TrackMsg>>,
     soil: Option<crate::soil::SoilChannels>,
+    /// The instrumented pad's series ([`crate::pad`]), when the scene has one.
+    pad: Option<JsonChannel<PadMsg>>,
     result: JsonChannel<ResultMsg>,
     context: Arc<Context>,
     names: Vec<String>,
@@ -296,11 +300,15 @@ impl Sink {
                 stations,
                 hull,
                 ground,
+                pad,
             } => {
                 let buf = &mut self.buf;
                 self.stations.log(&stations, ns, buf, file)?;
                 self.hull.log(&hull, ns, buf, file)?;
                 self.ground.log(&ground, ns, buf, file)?;
+                if let (Some(channel), Some(msg)) = (&self.pad, pad) {
+                    channel.log(&msg, ns, buf, file)?;
+                }
             }
             Packet::Track { ns, msg } => {
                 if let Some(channel) = &self.track {
@@ -684,6 +692,7 @@ impl Recorder {
             stations: StationsMsg::from_sim(sim),
             hull: HullMsg::from_sim(sim),
             ground: GroundMsg::from_sim(sim),
+            pad: PadMsg::from_sim(sim).map(Box::new),
         })?;
         self.series_count += 1;
         Ok(())
@@ -833,6 +842,11 @@ fn open_sink(
     let ground = JsonChannel::new(&context, temp_path)?;
     let result = JsonChannel::new(&context, temp_path)?;
     let soil = crate::soil::SoilChannels::new(&context, scene, temp_path)?;
+    let pad = if crate::pad::has_pad(scene) {
+        Some(JsonChannel::new(&context, temp_path)?)
+    } else {
+        None
+    };
 
     let s = &scene.solver;
     let mut solver = BTreeMap::new();
@@ -881,6 +895,7 @@ fn open_sink(
         ground,
         track: None,
         soil,
+        pad,
         result,
         context,
         names: Vec::new(),

@@ -31,6 +31,7 @@
 
 #![warn(missing_docs)]
 
+mod drive;
 mod error;
 mod options;
 mod settle;
@@ -38,6 +39,7 @@ mod soil_contact;
 mod track;
 mod world;
 
+pub use drive::{DRIVE_MAX_PIN_GAP_M, DRIVE_SLACK_S, DriveReport};
 pub use error::SimError;
 pub use options::{SettlingAids, SimOptions};
 pub use settle::{
@@ -48,7 +50,10 @@ pub use soil_contact::{
     SOIL_MAX_OMEGA_DT, SOIL_MAX_SINKAGE_M, SoilBodyState, SoilContact, SoilReport, SoilStability,
 };
 pub use track::sensors::PerSide;
-pub use track::{TrackReport, TrackSideReport};
+pub use track::{
+    PadFootprint, PadGroundSource, PadReading, PlatformDown, RigidGround, TrackReport, TrackRun,
+    TrackSideReport, WheelOnShoe,
+};
 pub use world::{
     BodyKind, BodyShape, BodyView, HullState, LIFT_OFF_LOAD_REL, LIFT_OFF_PERSIST_S,
     MAX_HULL_EXCURSION_M, MAX_HULL_SPEED_MPS, STOP_MARGIN_RAD, STOP_PERSIST_S, Sensors, Simulation,
