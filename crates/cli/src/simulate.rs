@@ -60,6 +60,29 @@ impl SimRun {
     }
 }
 
+/// A run stopped by `e` (Ctrl-C or an error): finish its recording, if any, with what was
+/// simulated, marked interrupted or failed.
+fn finish_stopped(
+    recorder: Option<tracksim_record::Recorder>,
+    sim: &Simulation,
+    e: &tracksim_sim::SimError,
+) -> Result<()> {
+    if let Some(mut r) = recorder {
+        r.record_now(sim)?;
+        let status = if matches!(e, tracksim_sim::SimError::Interrupted { .. }) {
+            tracksim_record::RunStatus::Interrupted
+        } else {
+            tracksim_record::RunStatus::Failed(e.to_string())
+        };
+        let path = r.finish_with(status, &serde_json::Value::Null)?;
+        eprintln!(
+            "wrote {} (what was simulated until the run stopped)",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
 /// Settle one scene, recording it when asked.
 pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
     let mut scene = scene.clone();
@@ -125,20 +148,7 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
     let report = match result {
         Ok(report) => report,
         Err(e) => {
-            let interrupted = matches!(e, tracksim_sim::SimError::Interrupted { .. });
-            if let Some(mut r) = recorder {
-                r.record_now(&sim)?;
-                let status = if interrupted {
-                    tracksim_record::RunStatus::Interrupted
-                } else {
-                    tracksim_record::RunStatus::Failed(e.to_string())
-                };
-                let path = r.finish_with(status, &serde_json::Value::Null)?;
-                eprintln!(
-                    "wrote {} (what was simulated until the run stopped)",
-                    path.display()
-                );
-            }
+            finish_stopped(recorder, &sim, &e)?;
             return Err(anyhow::Error::from(e).context(format!("{}: settling", scene.source.path)));
         }
     };
@@ -180,20 +190,7 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
             match result {
                 Ok(r) => Some(r),
                 Err(e) => {
-                    let interrupted = matches!(e, tracksim_sim::SimError::Interrupted { .. });
-                    if let Some(mut r) = recorder {
-                        r.record_now(&sim)?;
-                        let status = if interrupted {
-                            tracksim_record::RunStatus::Interrupted
-                        } else {
-                            tracksim_record::RunStatus::Failed(e.to_string())
-                        };
-                        let path = r.finish_with(status, &serde_json::Value::Null)?;
-                        eprintln!(
-                            "wrote {} (what was simulated until the run stopped)",
-                            path.display()
-                        );
-                    }
+                    finish_stopped(recorder, &sim, &e)?;
                     return Err(anyhow::Error::from(e)
                         .context(format!("{}: driving over the pad", scene.source.path)));
                 }

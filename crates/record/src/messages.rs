@@ -153,7 +153,8 @@ pub struct ResultMsg {
     pub summary: Value,
 }
 
-fn number(description: &str) -> Value {
+/// A JSON-schema number with its description (unit included).
+pub(crate) fn number(description: &str) -> Value {
     json!({"type": "number", "description": description})
 }
 

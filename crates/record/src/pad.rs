@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use tracksim_sim::Simulation;
 
-use crate::messages::Series;
+use crate::messages::{Series, number};
 
 /// Topic of the instrumented pad's series ([`PadMsg`]).
 pub const TOPIC_PAD: &str = "/pad";
@@ -49,7 +49,6 @@ impl Series for PadMsg {
     const TOPIC: &'static str = TOPIC_PAD;
     const SCHEMA_NAME: &'static str = "tracksim.Pad";
     fn json_schema() -> Value {
-        let number = |d: &str| json!({"type": "number", "description": d});
         json!({
             "$schema": "https://json-schema.org/draft/2020-12/schema",
             "title": Self::SCHEMA_NAME,
