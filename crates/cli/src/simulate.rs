@@ -95,8 +95,8 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
         );
     }
     if scene.track.is_some() && !choices.track && !drive_implied {
-        // The track model builds and holds its pins, but does not reach the settle criteria yet
-        // (docs/track.md): it is opt-in until it does.
+        // The track is opt-in while issue 5 is open: from the scenes' drop start it does not yet
+        // meet every criterion on every scene, and it costs 10–30× the time (docs/track.md).
         if !choices.quiet {
             eprintln!(
                 "{}: settling without the scene's track (pass --track to simulate it; see docs/track.md)",

@@ -1,6 +1,6 @@
 //! Diagnostic: settle a scene (with its track) with settling aids and solver steps overridden
 //! from the environment, and print the outcome. `HULLD` hull damping 1/s, `TRACKD` shoe damping
-//! 1/s, `ARMZ` arm damping ratio, `THREADS`.
+//! 1/s, `ARMZ` arm damping ratio, `THREADS`, `HOLD` seconds parked after settling.
 //! `cargo run --release -p tracksim-sim --example settle_probe -- scenes/paper-7wheel-torsion.toml`
 
 use std::time::Instant;
@@ -56,4 +56,26 @@ fn main() {
         .map(|s| format!("{:.0}", s.load_n))
         .collect();
     println!("loads {}", loads.join(" "));
+    // `HOLD=s`: then stay parked that long and report how far things moved.
+    if let Some(h) = env("HOLD") {
+        let p = sim.hold(h, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+        println!(
+            "parked {:.1} s: hull {:.3} mm, max shoe {:.3} mm, load change {:.1e}",
+            p.duration_s,
+            1e3 * p.hull_displacement_norm_m,
+            1e3 * p.max_shoe_displacement_m.unwrap_or(0.0),
+            p.max_load_change_rel
+        );
+    }
+    if let Some(t) = sim.track_report() {
+        let (top, bal) = (
+            t.idler_top_strand_tension_n.left,
+            t.idler_balance_tension_n.left,
+        );
+        println!(
+            "top strand {top:.0} N vs idler balance {bal:.0} N ({:+.2} %), track {:.1e} m/s",
+            100.0 * (top / bal - 1.0),
+            sim.max_track_speed_mps()
+        );
+    }
 }

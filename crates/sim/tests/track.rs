@@ -3,9 +3,9 @@
 //! Expected values: the scene checks (closure of the loop by the wrap geometry of
 //! `tracksim_scene::wrap`), the weight of every body (the settle's ground reaction must equal it),
 //! and the tensioner's force balance on the idler (`TrackSideReport::idler_balance_tension_n`: the
-//! spring force over the strands' direction cosines, with the chain's weight per length times the
-//! strands' height difference between them), which is independent of the pin-tension reading (the
-//! shoes' Newton–Euler balances). Tolerances are the acceptance limits.
+//! statics of the idler and the chain wrapped on it, along the slide and about the idler centre,
+//! from the spring force, the geometry and the weights), which is independent of the pin-tension
+//! reading (the shoes' Newton–Euler balances). Tolerances are the acceptance limits.
 //!
 //! Wall time (dev profile, 1 thread): building a tracked world ~0.3 s; the paper vehicle steps at
 //! ~5 ms (1/240 s step), so each settle below is capped at a few simulated seconds.
@@ -229,6 +229,36 @@ fn paper_vehicle_settles_and_stays_parked() {
     let h = sim.hold(5.0, |_, _| {}).unwrap();
     assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
     assert!(h.max_shoe_displacement_m.unwrap() < 1e-3, "{h:?}");
+}
+
+/// The M113 with Chrono's steel-padded double-pin track. Measured (release, from the analytic pose):
+/// settled at 2.06 s, pins 0.42 mm, penetration 0.28 mm, R/W − 1 = −6e-8, drift 9e-5; parked 5 s:
+/// hull 0.034 mm, shoes 0.12 mm. Until the steel pad (no rubber pad) carried the ground's friction
+/// its shoes slid on the ground frictionlessly: the loop crept and, parked, the loads changed 10 %
+/// and the shoes moved 3.2 mm, so this test fails without it (docs/track.md, "Settling").
+#[test]
+fn m113_vehicle_settles_and_stays_parked() {
+    let mut scene = tracksim_scene::load(path("m113-double-pin")).unwrap();
+    scene.settle.max_time_s = 4.0;
+    let mut sim = Simulation::new(&scene, &statics_options()).unwrap();
+    let r = sim.settle(|_, _| {}).unwrap();
+    println!(
+        "settled {} at {:.2} s ({:.2} s wall): {:?}",
+        r.settled, r.settle_sim_s, r.wall_s, r.diagnostics
+    );
+    assert!(r.settled, "{:?}", r.diagnostics);
+    let t = r.track.as_ref().expect("track report");
+    assert!(t.max_pin_gap_m <= 5e-4, "gap {}", t.max_pin_gap_m);
+    assert!(t.max_penetration_m <= 2e-3, "pen {}", t.max_penetration_m);
+    assert!((r.ground_reaction_n / r.weight_n - 1.0).abs() < 2e-3);
+    assert!(r.diagnostics.load_drift_rel < 2e-3);
+    // The sensors' balance of the whole loop closes (ground friction counted): measured 0.4 N.
+    assert!(t.loop_force_residual_n.left < 2e-3 * r.weight_n / 10.0);
+    let h = sim.hold(5.0, |_, _| {}).unwrap();
+    println!("parked: {h:?}");
+    assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
+    assert!(h.max_shoe_displacement_m.unwrap() < 1e-3, "{h:?}");
+    assert!(h.max_load_change_rel < 2e-3, "{h:?}");
 }
 
 #[test]

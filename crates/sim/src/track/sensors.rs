@@ -25,10 +25,10 @@ pub struct TrackSideReport {
     pub tensioner_force_n: f64,
     /// Tensioner extension from the nominal idler position (outwards), m.
     pub tensioner_travel_m: f64,
-    /// Top-strand tension implied by the tensioner's force balance on the idler: the spring force
-    /// equals the two strands' tensions times their direction cosines along the travel, and the
-    /// strands' tensions differ by the chain's weight per length times their height difference
-    /// (frictionless idler), N.
+    /// Top-strand tension implied by the statics of the idler and the chain wrapped on it: along
+    /// the slide the spring balances the two strands and the weight; about the idler centre
+    /// (frictionless, its contacts act through the centre) the strands' moments, at the pins' true
+    /// moment arms, balance the wrapped bodies' weight, N.
     pub idler_balance_tension_n: f64,
     /// Tension at the first pin of the top run past the idler (the strand leaving the idler
     /// towards the rollers or the sprocket), N.
@@ -96,6 +96,7 @@ fn contact_wrench(
 ) -> (Vector, Vector) {
     let mut f = Vector::ZERO;
     let mut m = Vector::ZERO;
+    let substeps = world.integration_parameters.num_solver_iterations as f64;
     for pair in world.narrow_phase.contact_pairs_with(collider) {
         let sign = if pair.collider2 == collider {
             1.0
@@ -104,17 +105,32 @@ fn contact_wrench(
         };
         for man in pair.solver_manifolds() {
             let n = man.data.normal;
+            // Friction: rapier's simplified (twist) model solves one tangential impulse per
+            // manifold, on body 1, at the manifold's centre, and stores the last substep's on every
+            // point: counted once, times the substeps (checked: with it the loop's net external
+            // force closes to ~1 N on a steel-padded track with ground friction, 1.2 kN without).
+            let mut friction = None;
+            let (mut centre, mut points) = (Vector::ZERO, 0.0);
             for sc in &man.data.solver_contacts {
                 let idx = sc.contact_indices()[0] as usize;
                 let Some(pt) = man.points.get(idx) else {
                     continue;
                 };
+                friction.get_or_insert(-pt.data.warmstart_tangent_world * substeps * sign / dt);
                 let fi = n * (sign * pt.data.impulse / dt);
                 f += fi;
                 if moment {
                     let (p1, p2) = man.data.solver_contact_world_points(sc, &world.bodies);
                     let p = (p1 + p2) * 0.5;
                     m += (p - about).cross(fi);
+                    centre += p;
+                    points += 1.0;
+                }
+            }
+            if let Some(ft) = friction {
+                f += ft;
+                if moment && points > 0.0 {
+                    m += (centre / points - about).cross(ft);
                 }
             }
         }
@@ -351,32 +367,53 @@ pub(crate) fn read_side(
         let (pin_in, pin_out) = ((before + nb - 1) % nb, after);
         // The top strand: whichever leaves the idler higher.
         let out_is_top = u_out[1] >= u_in[1];
-        let (top, other) = if out_is_top {
-            (pin_out, pin_in)
-        } else {
-            (pin_in, pin_out)
-        };
-        let (u_top, u_other) = if out_is_top {
-            (u_out, u_in)
-        } else {
-            (u_in, u_out)
-        };
-        let c_top = -(u_top[0] * dw[0] + u_top[1] * dw[1]);
-        let c_other = -(u_other[0] * dw[0] + u_other[1] * dw[1]);
-        // Spring = T_top·c_top + T_other·c_other along the travel, and on a chain with frictionless
-        // supports the tension grows with height at the chain's weight per length:
-        // T_top − T_other = w·(z_top − z_other).
-        let z = |j: usize| {
+        let top = if out_is_top { pin_out } else { pin_in };
+        // The statics of the idler with the chain wrapped on it, cut at the two strand pins, two
+        // unknowns (the strand tensions, along the strands): (1) along the slide the spring (and
+        // its settling damper) balances the strands' pull and the weight; (2) about the idler
+        // centre the strands' moments balance the wrapped bodies' weight, because every idler
+        // contact (a ball per disc on a flat shoe face) acts through the centre. The moment arms
+        // are the pins' true distances: on a polygon they are not the belt's radius (chordal
+        // action makes the two strands' tensions differ by a few per cent on a small idler).
+        let hr = *world.bodies[hull].rotation();
+        let (ex, ez) = (hr * Vector::X, hr * Vector::Z);
+        let p2 = |v: Vector| [v.dot(ex), v.dot(ez)];
+        let cross = |r: [f64; 2], f: [f64; 2]| r[1] * f[0] - r[0] * f[1];
+        let sub = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
+        let pin_at = |j: usize| {
             let p = &side.pins[j];
-            world.bodies[p.body1]
-                .position()
-                .transform_point(p.anchor1)
-                .z
+            p2(world.bodies[p.body1].position().transform_point(p.anchor1))
         };
-        let w = side.track.link_mass_kg() * G / side.track.pitch_m;
-        let dz = z(top) - z(other);
-        if (c_top + c_other).abs() > 1e-6 {
-            balance_t = (side.idler.spring_force_n + w * dz * c_other) / (c_top + c_other);
+        let idler = &world.bodies[side.idler.body];
+        let centre = p2(idler.center_of_mass());
+        let g = p2(Vector::new(0.0, 0.0, -G));
+        // The wrapped bodies: from the one after pin_in to the one ending at pin_out.
+        let (mut weight, mut weight_moment) = ([g[0] * idler.mass(), g[1] * idler.mass()], 0.0);
+        let mut k = (pin_in + 1) % nb;
+        loop {
+            let b = &world.bodies[side.chain[k]];
+            let wk = [g[0] * b.mass(), g[1] * b.mass()];
+            weight = [weight[0] + wk[0], weight[1] + wk[1]];
+            weight_moment += cross(sub(p2(b.center_of_mass()), centre), wk);
+            if k == pin_out {
+                break;
+            }
+            k = (k + 1) % nb;
+        }
+        let along = |u: [f64; 2]| u[0] * dw[0] + u[1] * dw[1];
+        let spring = side.idler.spring_force_n + side.idler.aid_force_n;
+        // a·T_in + b·T_out = −(F + W·d);  m_in·T_in + m_out·T_out = −M_w.
+        let (a, b, r1) = (along(u_in), along(u_out), -(spring + along(weight)));
+        let (m_in, m_out, r2) = (
+            cross(sub(pin_at(pin_in), centre), u_in),
+            cross(sub(pin_at(pin_out), centre), u_out),
+            -weight_moment,
+        );
+        let det = a * m_out - b * m_in;
+        if det.abs() > 1e-9 {
+            let t_in = (r1 * m_out - b * r2) / det;
+            let t_out = (a * r2 - r1 * m_in) / det;
+            balance_t = if out_is_top { t_out } else { t_in };
         }
         top_pin = top;
         top_t = tension[top];

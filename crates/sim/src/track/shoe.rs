@@ -71,10 +71,14 @@ pub(crate) fn add_shoe(
             super::GROUP_TREAD | GROUP_GROUND,
         )
     };
+    // Friction combines by `Min`: the wheel treads carry 0, so the wheel path stays frictionless
+    // either way; a steel pad that meets the ground must carry 1 so that the ground's own
+    // coefficient acts there (with 0 a steel-padded track slid on the ground frictionlessly).
+    let steel_friction = if rubber { 0.0 } else { 1.0 };
     let steel = world.colliders.insert_with_parent(
         ColliderBuilder::new(SharedShape::cuboid(hl, hw, hp))
             .density(0.0)
-            .friction(0.0)
+            .friction(steel_friction)
             .friction_combine_rule(CoefficientCombineRule::Min)
             .collision_groups(steel_filter),
         body,
