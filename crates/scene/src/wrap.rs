@@ -33,7 +33,7 @@ pub struct Circle {
     pub part: Part,
 }
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 enum Seg {
     Line {
         a: [f64; 2],
@@ -45,17 +45,23 @@ enum Seg {
         a0: f64,
         sweep: f64,
     },
+    /// A polyline (the sagged top run) with the arc length at each of its points.
+    Poly {
+        pts: Vec<[f64; 2]>,
+        cum: Vec<f64>,
+    },
 }
 
 impl Seg {
     fn len(&self) -> f64 {
-        match *self {
+        match self {
             Seg::Line { a, b } => (b[0] - a[0]).hypot(b[1] - a[1]),
             Seg::Arc { r, sweep, .. } => r * sweep,
+            Seg::Poly { cum, .. } => *cum.last().unwrap_or(&0.0),
         }
     }
     fn at(&self, s: f64) -> [f64; 2] {
-        match *self {
+        match self {
             Seg::Line { a, b } => {
                 let l = self.len().max(1e-300);
                 let f = s / l;
@@ -65,6 +71,44 @@ impl Seg {
                 let a = a0 + s / r;
                 [c[0] + r * a.cos(), c[1] + r * a.sin()]
             }
+            Seg::Poly { pts, cum } => {
+                let k = match cum.binary_search_by(|x| x.partial_cmp(&s).unwrap()) {
+                    Ok(k) => k.min(pts.len() - 2),
+                    Err(k) => k.saturating_sub(1).min(pts.len() - 2),
+                };
+                let (a, b) = (pts[k], pts[k + 1]);
+                let f = (s - cum[k]) / (cum[k + 1] - cum[k]).max(1e-300);
+                [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]
+            }
+        }
+    }
+}
+
+/// The weight and tension of a loop's top run, for its sag.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sag {
+    /// Weight of the chain per length of pin line, N/m.
+    pub weight_n_per_m: f64,
+    /// Horizontal tension in the top run, N.
+    pub tension_n: f64,
+    /// Pin spacing of a shoe, m: a shoe lying on a road wheel's top has its pins on a circle of
+    /// `hypot(r, spacing/2)` about the wheel (`r` the flat run's pin-line radius).
+    pub shoe_pin_spacing_m: f64,
+}
+
+impl Sag {
+    /// The sag of `track`'s top run: its links' weight over the pitch, and half the tensioner's
+    /// preload as the tension (two strands leave the idler). `None` for a fixed tensioner, whose
+    /// tension the geometry alone does not give.
+    pub fn of(track: &crate::Track) -> Option<Sag> {
+        match track.tensioner.kind {
+            crate::TensionerKind::Spring { preload_n, .. } if preload_n > 0.0 => Some(Sag {
+                weight_n_per_m: track.link_mass_kg() * tracksim_suspension::STANDARD_GRAVITY_MPS2
+                    / track.pitch_m,
+                tension_n: 0.5 * preload_n,
+                shoe_pin_spacing_m: track.shoe_pin_spacing_m,
+            }),
+            _ => None,
         }
     }
 }
@@ -199,6 +243,151 @@ impl Belt {
         })
     }
 
+    /// The belt with its top run hanging under its weight: from the top of the first circle the
+    /// belt passes over (heading rearwards) to the top of the last, the pin line is the shape of
+    /// least potential energy at the given horizontal tension that stays above every circle
+    /// (`H·z″ = w` between supports; it rests on return rollers and, without rollers, on the road
+    /// wheels, and leaves the end circles tangentially). The convex belt's straight top run is
+    /// what an infinite tension would give; a real chain sags, and a start without the sag makes
+    /// the loop settle it in (the M113's top run fell 0.17 m, pulling the chain 13 mm round its
+    /// idler). Solved exactly on a 1 cm grid in x (the parabola plus the least concave majorant
+    /// of the supports above it). Unchanged when no arc passes a circle's top.
+    pub fn sagged(self, circles: &[Circle], sag: &Sag) -> Belt {
+        // Arc-length positions where the belt passes over a circle's top heading −x (angle π/2),
+        // or, for an arc that starts just past (ends just before) the top because the run leaves
+        // it downwards, its start (end).
+        let mut tops = Vec::new();
+        for (k, seg) in self.segs.iter().enumerate() {
+            if let Seg::Arc { r, a0, sweep, .. } = seg {
+                let d = norm_angle(PI / 2.0 - a0);
+                let off = if d <= *sweep + 1e-12 {
+                    Some(d.min(*sweep))
+                } else if d - sweep < PI / 4.0 {
+                    Some(*sweep)
+                } else if TAU - d < PI / 4.0 {
+                    Some(0.0)
+                } else {
+                    None
+                };
+                if let Some(off) = off {
+                    tops.push((k, off * r));
+                }
+            }
+        }
+        if tops.len() < 2 {
+            return self;
+        }
+        let ((ka, sa), (kb, sb)) = (tops[0], tops[tops.len() - 1]);
+        let (a, b) = (self.segs[ka].at(sa), self.segs[kb].at(sb));
+        if kb <= ka || a[0] - b[0] < 1e-3 {
+            return self;
+        }
+        let n = (((a[0] - b[0]) / 0.01).ceil() as usize).max(8);
+        let dx = (a[0] - b[0]) / n as f64;
+        let xs: Vec<f64> = (0..=n).map(|i| a[0] - i as f64 * dx).collect();
+        let floor: Vec<f64> = xs
+            .iter()
+            .map(|&x| {
+                circles
+                    .iter()
+                    .map(|c| match c.part {
+                        Part::RoadWheel(_) => (c, c.r.hypot(0.5 * sag.shoe_pin_spacing_m)),
+                        _ => (c, c.r),
+                    })
+                    .filter(|(c, r)| (x - c.x).abs() < *r)
+                    .map(|(c, r)| c.z + (r * r - (x - c.x).powi(2)).sqrt())
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .collect();
+        // With z = p + u, p the free hanging parabola between the ends (p″ = w/H), the
+        // obstacle problem becomes u″ = 0 off the supports, u ≥ floor − p, u = 0 at the ends:
+        // its solution is the least concave majorant, the upper hull of the points.
+        let l = a[0] - b[0];
+        let k = sag.weight_n_per_m / (2.0 * sag.tension_n);
+        let p: Vec<f64> = xs
+            .iter()
+            .map(|&x| {
+                let t = a[0] - x;
+                a[1] + (b[1] - a[1]) * t / l - k * t * (l - t)
+            })
+            .collect();
+        let mut hull: Vec<(f64, f64)> = Vec::new(); // (t, u), t increasing
+        for i in 0..=n {
+            let t = a[0] - xs[i];
+            let u = if i == 0 || i == n {
+                0.0
+            } else if floor[i].is_finite() {
+                floor[i] - p[i]
+            } else {
+                continue;
+            };
+            while hull.len() >= 2 {
+                let (t1, u1) = hull[hull.len() - 2];
+                let (t2, u2) = hull[hull.len() - 1];
+                // Drop the middle point if it lies on or below the segment from 1 to the new one.
+                if (u2 - u1) * (t - t1) <= (u - u1) * (t2 - t1) {
+                    hull.pop();
+                } else {
+                    break;
+                }
+            }
+            hull.push((t, u));
+        }
+        let mut z = vec![0.0; n + 1];
+        let mut j = 0;
+        for i in 0..=n {
+            let t = a[0] - xs[i];
+            while j + 2 < hull.len() && hull[j + 1].0 < t {
+                j += 1;
+            }
+            let ((t1, u1), (t2, u2)) = (hull[j], hull[(j + 1).min(hull.len() - 1)]);
+            let u = if t2 > t1 {
+                u1 + (u2 - u1) * (t - t1) / (t2 - t1)
+            } else {
+                u1
+            };
+            z[i] = p[i] + u;
+        }
+        let pts: Vec<[f64; 2]> = xs.iter().zip(&z).map(|(&x, &z)| [x, z]).collect();
+        let mut cum = vec![0.0];
+        for w in pts.windows(2) {
+            let l = cum.last().unwrap() + (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+            cum.push(l);
+        }
+        let mut segs = Vec::with_capacity(self.segs.len());
+        segs.extend(self.segs[..ka].iter().cloned());
+        if let Seg::Arc { c, r, a0, .. } = self.segs[ka] {
+            segs.push(Seg::Arc {
+                c,
+                r,
+                a0,
+                sweep: sa / r,
+            });
+        }
+        segs.push(Seg::Poly { pts, cum });
+        if let Seg::Arc { c, r, a0, sweep } = self.segs[kb] {
+            segs.push(Seg::Arc {
+                c,
+                r,
+                a0: a0 + sb / r,
+                sweep: sweep - sb / r,
+            });
+        }
+        segs.extend(self.segs[kb + 1..].iter().cloned());
+        let mut starts = Vec::with_capacity(segs.len());
+        let mut total = 0.0;
+        for s in &segs {
+            starts.push(total);
+            total += s.len();
+        }
+        Belt {
+            segs,
+            starts,
+            length_m: total,
+            wrapped: self.wrapped,
+        }
+    }
+
     /// The point at arc length `s` from the start (taken modulo the length).
     pub fn at(&self, s: f64) -> [f64; 2] {
         let s = s.rem_euclid(self.length_m);
@@ -291,7 +480,7 @@ pub struct ClosureError {
 }
 
 /// Find the tensioner extension in `[lo, hi]` at which `shoes` shoes (pins `ls` and `lc` apart in
-/// turn) close the belt around `circles(extension)`.
+/// turn) close the belt around `circles(extension)`, its top run hanging as `sag` says ([`Belt::sagged`]).
 pub fn close_loop(
     circles: impl Fn(f64) -> Vec<Circle>,
     shoes: u32,
@@ -299,12 +488,17 @@ pub fn close_loop(
     lc: f64,
     lo: f64,
     hi: f64,
+    sag: Option<&Sag>,
 ) -> Result<Result<Closure, ClosureError>, String> {
     let chords = [ls, lc];
     let count = 2 * shoes as usize;
     let pitch = ls + lc;
     let err = |x: f64| -> Result<(f64, Belt), String> {
-        let belt = Belt::around(&circles(x))?;
+        let cs = circles(x);
+        let mut belt = Belt::around(&cs)?;
+        if let Some(sag) = sag {
+            belt = belt.sagged(&cs, sag);
+        }
         Ok((belt.closure_m(&chords, count), belt))
     };
     let (e_lo, _) = err(lo)?;
@@ -415,6 +609,7 @@ pub fn design_closure(
         track.connector_pin_spacing_m,
         -half,
         half,
+        Sag::of(track).as_ref(),
     ))
 }
 
@@ -447,6 +642,72 @@ mod tests {
 
     fn c(x: f64, z: f64, r: f64, part: Part) -> Circle {
         Circle { x, z, r, part }
+    }
+
+    /// The top run between two small circles (a wheel far below) hangs as the free parabola:
+    /// mid-span sag `w·L²/(8H)` and extra length `8d²/(3L)` (the closed forms of `H·z″ = w` with both
+    /// ends fixed; the ends' 1 cm circles shorten the free span by a few mm).
+    #[test]
+    fn a_free_top_run_sags_as_the_parabola() {
+        let cs = [
+            c(0.0, 0.49, 0.01, Part::Sprocket),
+            c(4.0, 0.49, 0.01, Part::Idler),
+            c(2.0, -2.0, 0.3, Part::RoadWheel(0)),
+        ];
+        let belt = Belt::around(&cs).unwrap();
+        let sag = Sag {
+            weight_n_per_m: 1000.0,
+            tension_n: 10e3,
+            shoe_pin_spacing_m: 0.1,
+        };
+        let hung = belt.clone().sagged(&cs, &sag);
+        let d = 1000.0 * 16.0 / (8.0 * 10e3);
+        let lowest = (0..=20000)
+            .map(|i| hung.at(i as f64 * hung.length_m / 20000.0))
+            .filter(|p| (p[0] - 2.0).abs() < 0.005 && p[1] > 0.0)
+            .map(|p| p[1])
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (0.5 - lowest - d).abs() < 2e-3,
+            "sag {} vs {d}",
+            0.5 - lowest
+        );
+        let extra = hung.length_m - belt.length_m;
+        let expected = 8.0 * d * d / (3.0 * 4.0);
+        assert!(
+            (extra / expected - 1.0).abs() < 0.02,
+            "{extra} vs {expected}"
+        );
+    }
+
+    /// Without rollers the sagging top run rests on a road wheel whose top lies above the free
+    /// parabola, and never passes through it.
+    #[test]
+    fn a_sagging_top_run_rests_on_a_wheel_below_it() {
+        let cs = [
+            c(0.0, 0.49, 0.01, Part::Sprocket),
+            c(4.0, 0.49, 0.01, Part::Idler),
+            c(2.0, -0.2, 0.5, Part::RoadWheel(0)),
+        ];
+        let sag = Sag {
+            weight_n_per_m: 1000.0,
+            tension_n: 10e3,
+            shoe_pin_spacing_m: 0.1,
+        };
+        let hung = Belt::around(&cs).unwrap().sagged(&cs, &sag);
+        let r = 0.5_f64.hypot(0.05);
+        let mut touch = f64::INFINITY;
+        for i in 0..=4000 {
+            let p = hung.at(i as f64 * hung.length_m / 4000.0);
+            if p[1] > 0.0 && (p[0] - 2.0).abs() < r {
+                let top = -0.2 + (r * r - (p[0] - 2.0).powi(2)).sqrt();
+                assert!(p[1] >= top - 1e-9, "through the wheel at x {}", p[0]);
+                touch = touch.min(p[1] - top);
+            }
+        }
+        // Free, the parabola would sag 0.2 m to z = 0.3; the pins of a shoe on the wheel top are
+        // at 0.3025.
+        assert!(touch < 1e-6, "does not rest on the wheel: {touch}");
     }
 
     #[test]

@@ -42,6 +42,7 @@ pub(crate) fn wrap_side(
         track.connector_pin_spacing_m,
         -half,
         half,
+        wrap::Sag::of(track).as_ref(),
     )
     .map_err(|e| SimError::Scene(format!("the {side} track cannot be wrapped: {e}")))?;
     let closure = res.map_err(|e| {
