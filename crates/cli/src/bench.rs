@@ -26,7 +26,7 @@ pub struct BenchArgs {
     /// Settle without the scenes' tracks (the default for now).
     #[arg(long, conflicts_with = "track")]
     pub no_track: bool,
-    /// Simulate the scenes' tracks too (experimental: the track does not settle yet).
+    /// Simulate the scenes' tracks too (from each scene's start pose; docs/track.md).
     #[arg(long)]
     pub track: bool,
     /// One JSON object on stdout instead of the table.

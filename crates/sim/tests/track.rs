@@ -215,8 +215,8 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
     assert!((t.tensioner_force_n.left - 30e3).abs() < 1e6 * 0.02);
 }
 
-/// Settled (measured: at 2.31 s simulated, hull < 1e-4 m/s, shoes and connectors < 1e-2 m/s over
-/// the window) and parked 5 s more: hull 0.03 mm, shoes ≤ 0.2 mm (docs/track.md, "Settling"). Before
+/// Settled (measured: at 1.84 s simulated (2.31 s before the top run started hanging), hull
+/// < 1e-4 m/s, shoes and connectors < 1e-2 m/s over the window) and parked 5 s more: hull 0.03 mm, shoes ≤ 0.2 mm (docs/track.md, "Settling"). Before
 /// the track contacts' damping ratio went from 10 to 1 and the shoe damping from 5 to 20 1/s it did
 /// not settle in 10 s. About 10–15 s of wall time in the dev profile.
 #[test]
@@ -321,6 +321,12 @@ fn heavy_hybrid_vehicle_settles_and_stays_parked() {
     assert!(t.max_penetration_m <= 2e-3, "pen {}", t.max_penetration_m);
     assert!((r.ground_reaction_n / r.weight_n - 1.0).abs() < 2e-3);
     assert!(r.diagnostics.load_drift_rel < 2e-3);
+    // Top strand against the idler's statics, 2 % (measured −0.5 %).
+    let (top, bal) = (
+        t.idler_top_strand_tension_n.left,
+        t.idler_balance_tension_n.left,
+    );
+    assert!((top / bal - 1.0).abs() < 0.02, "top {top} vs balance {bal}");
     let h = sim.hold(5.0, |_, _| {}).unwrap();
     println!("parked: {h:?}");
     assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
