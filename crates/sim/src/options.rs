@@ -50,6 +50,16 @@ pub struct SettlingAids {
     pub track_linear_damping_per_s: f64,
     /// Angular velocity damping of each track shoe and connector, 1/s. Default 20.
     pub track_angular_damping_per_s: f64,
+    /// Angular velocity damping of each road wheel when it runs on the track over soil, 1/s
+    /// (rapier's body damping, no bias at rest). Default 20. On the shoes a wheel's treads are
+    /// frictionless balls whose contact normals pass through the axle, so nothing acts on its spin
+    /// and a spin left from the start never decays; on soil, with the wheels turning at 0.1–0.2
+    /// rad/s, the loads kept drifting by 14 % and the vehicle never rested (docs/soil.md). The
+    /// statics do not depend on the spin, so damping it changes nothing at rest. Not applied on
+    /// rigid ground, where the tracked vehicles settle without it: there it left the settles as
+    /// they were but made the hybrid's 7 m drive-over diverge (at 7 s with the damping switched off
+    /// for the drive, at 45 s with it kept), which says how sensitive that drive is to its start.
+    pub wheel_spin_damping_per_s: f64,
 }
 
 impl Default for SettlingAids {
@@ -62,6 +72,7 @@ impl Default for SettlingAids {
             frictionless_settle: true,
             track_linear_damping_per_s: 20.0,
             track_angular_damping_per_s: 20.0,
+            wheel_spin_damping_per_s: 20.0,
         }
     }
 }

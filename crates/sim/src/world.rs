@@ -175,6 +175,8 @@ pub(crate) struct SimStation {
     pub(crate) st: Station,
     pub(crate) label: String,
     arm: RigidBodyHandle,
+    /// The road wheel.
+    wheel: RigidBodyHandle,
     /// Colliders whose contacts make the wheel load: the ground ball without a track, the tread
     /// balls on the shoes with one.
     pub(crate) wheel_colliders: Vec<ColliderHandle>,
@@ -475,6 +477,16 @@ impl Simulation {
                             w.inertia_diametral_kg_m2,
                         ),
                     ))
+                    .angular_damping(
+                        if aids.enabled
+                            && scene.track.is_some()
+                            && !scene.terrain.soil_patches.is_empty()
+                        {
+                            aids.wheel_spin_damping_per_s
+                        } else {
+                            0.0
+                        },
+                    )
                     .can_sleep(false),
             );
             let wheel_colliders = if scene.track.is_some() {
@@ -570,6 +582,7 @@ impl Simulation {
                 st: st.clone(),
                 label,
                 arm,
+                wheel,
                 wheel_colliders,
                 joint,
                 axis_hull,
@@ -753,6 +766,20 @@ impl Simulation {
                 b.set_linear_damping(tl);
                 b.set_angular_damping(ta);
             }
+        }
+        self.set_wheel_spin_damping(enabled);
+    }
+
+    /// The road wheels' spin damping aid on or off (only with a track on soil, see
+    /// [`SettlingAids::wheel_spin_damping_per_s`]).
+    pub(crate) fn set_wheel_spin_damping(&mut self, on: bool) {
+        let d = if on && self.aids.enabled && self.has_track() && self.soil.is_some() {
+            self.aids.wheel_spin_damping_per_s
+        } else {
+            0.0
+        };
+        for st in &self.stations {
+            self.world.bodies[st.wheel].set_angular_damping(d);
         }
     }
 

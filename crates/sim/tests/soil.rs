@@ -97,49 +97,42 @@ fn every_vehicle_on_bare_wheels_settles_on_each_soil_and_the_soil_carries_its_we
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-/// The paper vehicle with both tracks on sandy loam (it does not reach the settle criteria on soil
-/// yet, docs/soil.md): after 2 s from the analytic start the shoes carry the weight into the soil —
-/// the soil's reaction averaged over the last 0.25 s equals the weight within the issue's 0.5 % —
-/// and the mean sinkage is above the uniform track's `z_0` (the pressure peaks under the wheels
-/// make the mean of `z ∝ p^(1/n)` larger than `z` of the mean pressure); printed beside Rowland's
-/// MMP.
+/// The sandy-loam scene with both tracks settles (issue 6) from the analytic start: every settle
+/// criterion (hull at rest, loads steady within 0.2 % over 0.5 s, shoes at rest, pins within 0.5 mm
+/// with the scene's 32 PGS iterations) and the soil carrying the weight within 0.5 %. Measured
+/// (release): settled at 3.67 s, pins 0.42 mm, soil reaction +2e-5, mean sinkage 23.5 mm against the
+/// uniform track's 16.6 mm. It failed (loads drifting 14 %, wheels turning at 0.1–0.2 rad/s) before
+/// the wheels' spin damping aid (`SettlingAids::wheel_spin_damping_per_s`).
 #[test]
-fn tracked_paper_vehicle_on_sandy_loam_carries_its_weight_through_the_shoes() {
-    let s = on_soil(scene("paper-7wheel-torsion"), "sandy_loam_lll_15", 0.05);
+fn tracked_paper_vehicle_settles_on_sandy_loam() {
+    let s = scene("paper-7wheel-torsion-sandy-loam");
     let options = SimOptions {
         initial_pose: Some(InitialPose::Statics),
         ..SimOptions::default()
     };
     let mut sim = Simulation::new(&s, &options).expect("build");
-    let dt = sim.dt_s();
-    let (n, window) = ((2.0 / dt).round() as usize, (0.25 / dt).round() as usize);
-    let mut sum = 0.0;
-    for k in 0..n {
-        sim.step().expect("step");
-        if k >= n - window {
-            sum += sim.soil_report().unwrap().normal_force_n;
-        }
-    }
-    let r = sim.soil_report().unwrap();
-    let mean_reaction = sum / window as f64;
-    let rel = mean_reaction / sim.weight_n() - 1.0;
-    let z0 = r.uniform_track_sinkage_m.unwrap();
+    let r = sim.settle(|_, _| {}).expect("settle");
     println!(
-        "tracked on sandy loam: reaction {:+.3} % (last 0.25 s), mean sinkage {:.1} mm vs z0 {:.1} mm ({:+.0} %), deepest {:.1} mm, peak {:.0} kPa, mean {:.0} kPa, Rowland MMP {:.0} kPa, hull speed {:.1e} m/s",
-        100.0 * rel,
-        1e3 * r.mean_sinkage_m,
-        1e3 * z0,
-        100.0 * (r.mean_sinkage_m / z0 - 1.0),
-        1e3 * r.max_sinkage_m,
-        1e-3 * r.peak_pressure_pa,
-        1e-3 * r.mean_pressure_pa,
-        1e-3 * r.rowland_mmp_pa.unwrap(),
-        sim.hull_state().speed_mps
+        "settled {} at {:.2} s: {:?}",
+        r.settled, r.settle_sim_s, r.diagnostics
     );
+    assert!(r.settled, "{:?}", r.diagnostics);
+    let soil = r.soil.as_ref().expect("soil report");
+    let rel = soil.normal_force_n / r.weight_n - 1.0;
     assert!(rel.abs() < 0.005, "soil reaction {rel:+.4}");
+    assert!(r.diagnostics.max_pin_gap_m.unwrap() <= 5e-4);
+    // The pressure peaks under the wheels make the mean of `z ∝ p^(1/n)` larger than the uniform
+    // track's `z_0`.
+    let z0 = soil.uniform_track_sinkage_m.unwrap();
+    println!(
+        "mean sinkage {:.1} mm vs z0 {:.1} mm, peak {:.0} kPa, Rowland MMP {:.0} kPa",
+        1e3 * soil.mean_sinkage_m,
+        1e3 * z0,
+        1e-3 * soil.peak_pressure_pa,
+        1e-3 * soil.rowland_mmp_pa.unwrap()
+    );
     assert!(
-        r.mean_sinkage_m > z0,
+        soil.mean_sinkage_m > z0,
         "mean sinkage below the uniform track's"
     );
-    assert!(sim.hull_state().speed_mps < 0.01);
 }
