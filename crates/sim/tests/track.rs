@@ -137,13 +137,56 @@ fn the_loop_is_wrapped_with_every_pin_together_and_named_bodies() {
     }
 }
 
-/// Settle the paper vehicle with both tracks for `max_s` simulated seconds.
-fn paper_settled(max_s: f64) -> (Simulation, tracksim_sim::SettleReport) {
-    let mut scene = tracksim_scene::load(path("paper-7wheel-torsion")).unwrap();
+/// Settle a reference scene with both tracks from the analytic pose for `max_s` simulated seconds.
+fn settled(name: &str, max_s: f64) -> (Simulation, tracksim_sim::SettleReport) {
+    let mut scene = tracksim_scene::load(path(name)).unwrap();
     scene.settle.max_time_s = max_s;
     let mut sim = Simulation::new(&scene, &statics_options()).unwrap();
     let r = sim.settle(|_, _| {}).unwrap();
+    println!(
+        "{name}: settled {} at {:.2} s ({} steps, {:.2} s wall): {:?}",
+        r.settled, r.settle_sim_s, r.steps, r.wall_s, r.diagnostics
+    );
     (sim, r)
+}
+
+fn paper_settled(max_s: f64) -> (Simulation, tracksim_sim::SettleReport) {
+    settled("paper-7wheel-torsion", max_s)
+}
+
+/// The track criteria on a settle report: settled, pins ≤ 0.5 mm, penetration ≤ 2 mm,
+/// ground reaction = weight within 0.2 %, every wheel load steady within 0.2 % over the last 0.5 s,
+/// and on both sides the top strand at the idler within 2 % of the idler's statics.
+fn assert_track_criteria(r: &tracksim_sim::SettleReport) {
+    assert!(r.settled, "{:?}", r.diagnostics);
+    let t = r.track.as_ref().expect("track report");
+    assert_eq!(r.diagnostics.max_pin_gap_m, Some(t.max_pin_gap_m));
+    assert!(t.max_pin_gap_m <= 5e-4, "gap {}", t.max_pin_gap_m);
+    assert!(t.max_penetration_m <= 2e-3, "pen {}", t.max_penetration_m);
+    let reaction = r.ground_reaction_n / r.weight_n - 1.0;
+    assert!(reaction.abs() < 2e-3, "reaction {reaction:+e}");
+    let drift = r.diagnostics.load_drift_rel;
+    assert!(drift < 2e-3, "drift {drift}");
+    for (top, bal) in [
+        (
+            t.idler_top_strand_tension_n.left,
+            t.idler_balance_tension_n.left,
+        ),
+        (
+            t.idler_top_strand_tension_n.right,
+            t.idler_balance_tension_n.right,
+        ),
+    ] {
+        assert!((top / bal - 1.0).abs() < 0.02, "top {top} vs balance {bal}");
+    }
+}
+
+/// Parked with the sprocket braked for 5 s more: hull < 1 mm, no shoe > 1 mm.
+fn assert_stays_parked(sim: &mut Simulation) {
+    let h = sim.hold(5.0, |_, _| {}).unwrap();
+    println!("parked: {h:?}");
+    assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
+    assert!(h.max_shoe_displacement_m.unwrap() < 1e-3, "{h:?}");
 }
 
 #[test]
@@ -167,39 +210,13 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
     assert_eq!(t.shoes_per_side, 80);
     assert_eq!(t.tension_n.left.len(), 160);
     assert_eq!(t.shoe_ground_force_n.right.len(), 80);
-    assert_eq!(r.diagnostics.max_pin_gap_m, Some(t.max_pin_gap_m));
-    // Acceptance: pins ≤ 0.5 mm, penetration ≤ 2 mm (measured 0.435 and 0.75 mm).
-    assert!(t.max_pin_gap_m <= 5e-4, "gap {}", t.max_pin_gap_m);
-    assert!(
-        t.max_penetration_m <= 2e-3,
-        "penetration {}",
-        t.max_penetration_m
-    );
-    // Ground reaction = total weight within 0.2 % (measured ~2e-5).
-    assert!((r.ground_reaction_n / r.weight_n - 1.0).abs() < 2e-3);
-    // …and the shoes' ground forces make it up.
+    // Acceptance (measured: pins 0.43 mm, penetration 0.74 mm, R/W − 1 ≈ −2e-5, drift 7e-5, top
+    // strand −0.9 % from the balance).
+    assert_track_criteria(&r);
+    // The shoes' ground forces make up the ground reaction.
     let shoes: f64 = t.shoe_ground_force_n.left.iter().sum::<f64>()
         + t.shoe_ground_force_n.right.iter().sum::<f64>();
     assert!((shoes - r.ground_reaction_n).abs() < 1e-6 * r.weight_n);
-    // Every wheel load steady within 0.2 % over the last 0.5 s (measured 6e-4).
-    assert!(
-        r.diagnostics.load_drift_rel < 2e-3,
-        "drift {}",
-        r.diagnostics.load_drift_rel
-    );
-    // Tension is physical: the top strand at the idler against the tensioner's balance, 2 %.
-    for (top, bal) in [
-        (
-            t.idler_top_strand_tension_n.left,
-            t.idler_balance_tension_n.left,
-        ),
-        (
-            t.idler_top_strand_tension_n.right,
-            t.idler_balance_tension_n.right,
-        ),
-    ] {
-        assert!((top / bal - 1.0).abs() < 0.02, "top {top} vs balance {bal}");
-    }
     // The loop's force balance closes (contact forces read right): residual < 0.2 % of a wheel load.
     assert!(t.loop_force_residual_n.left < 2e-3 * r.weight_n / 14.0);
     // Continuity: along the top run between the idler and the first roller nothing but the
@@ -222,14 +239,8 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
 #[test]
 fn paper_vehicle_settles_and_stays_parked() {
     let (mut sim, r) = paper_settled(10.0);
-    println!(
-        "settled {} at {:.2} s ({:.2} s wall): {:?}",
-        r.settled, r.settle_sim_s, r.wall_s, r.diagnostics
-    );
     assert!(r.settled, "{:?}", r.diagnostics);
-    let h = sim.hold(5.0, |_, _| {}).unwrap();
-    assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
-    assert!(h.max_shoe_displacement_m.unwrap() < 1e-3, "{h:?}");
+    assert_stays_parked(&mut sim);
 }
 
 /// The M113 with Chrono's steel-padded double-pin track. Measured (release, from the analytic pose,
@@ -241,39 +252,12 @@ fn paper_vehicle_settles_and_stays_parked() {
 /// (docs/track.md, "Settling", "Wrapping").
 #[test]
 fn m113_vehicle_settles_and_stays_parked() {
-    let mut scene = tracksim_scene::load(path("m113-double-pin")).unwrap();
-    scene.settle.max_time_s = 4.0;
-    let mut sim = Simulation::new(&scene, &statics_options()).unwrap();
-    let r = sim.settle(|_, _| {}).unwrap();
-    println!(
-        "settled {} at {:.2} s ({:.2} s wall): {:?}",
-        r.settled, r.settle_sim_s, r.wall_s, r.diagnostics
-    );
-    assert!(r.settled, "{:?}", r.diagnostics);
-    let t = r.track.as_ref().expect("track report");
-    assert!(t.max_pin_gap_m <= 5e-4, "gap {}", t.max_pin_gap_m);
-    assert!(t.max_penetration_m <= 2e-3, "pen {}", t.max_penetration_m);
-    assert!((r.ground_reaction_n / r.weight_n - 1.0).abs() < 2e-3);
-    assert!(r.diagnostics.load_drift_rel < 2e-3);
+    let (mut sim, r) = settled("m113-double-pin", 4.0);
+    assert_track_criteria(&r);
     // The sensors' balance of the whole loop closes (ground friction counted): measured 0.4 N.
+    let t = r.track.as_ref().expect("track report");
     assert!(t.loop_force_residual_n.left < 2e-3 * r.weight_n / 10.0);
-    // Tension is physical: the top strand at the idler against the idler's statics, 2 %.
-    for (top, bal) in [
-        (
-            t.idler_top_strand_tension_n.left,
-            t.idler_balance_tension_n.left,
-        ),
-        (
-            t.idler_top_strand_tension_n.right,
-            t.idler_balance_tension_n.right,
-        ),
-    ] {
-        assert!((top / bal - 1.0).abs() < 0.02, "top {top} vs balance {bal}");
-    }
-    let h = sim.hold(5.0, |_, _| {}).unwrap();
-    println!("parked: {h:?}");
-    assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
-    assert!(h.max_shoe_displacement_m.unwrap() < 1e-3, "{h:?}");
+    assert_stays_parked(&mut sim);
 }
 
 #[test]
@@ -307,28 +291,8 @@ fn sprocket_brake_and_drive_api() {
 /// shoes 0.06 mm (docs/heavy-6wheel-hybrid.md, "Track").
 #[test]
 fn heavy_hybrid_vehicle_settles_and_stays_parked() {
-    let mut scene = tracksim_scene::load(path("heavy-6wheel-hybrid")).unwrap();
-    scene.settle.max_time_s = 5.0;
-    let mut sim = Simulation::new(&scene, &statics_options()).unwrap();
-    let r = sim.settle(|_, _| {}).unwrap();
-    println!(
-        "settled {} at {:.2} s ({:.2} s wall): {:?}",
-        r.settled, r.settle_sim_s, r.wall_s, r.diagnostics
-    );
-    assert!(r.settled, "{:?}", r.diagnostics);
-    let t = r.track.as_ref().expect("track report");
-    assert!(t.max_pin_gap_m <= 5e-4, "gap {}", t.max_pin_gap_m);
-    assert!(t.max_penetration_m <= 2e-3, "pen {}", t.max_penetration_m);
-    assert!((r.ground_reaction_n / r.weight_n - 1.0).abs() < 2e-3);
-    assert!(r.diagnostics.load_drift_rel < 2e-3);
-    // Top strand against the idler's statics, 2 % (measured −0.5 %).
-    let (top, bal) = (
-        t.idler_top_strand_tension_n.left,
-        t.idler_balance_tension_n.left,
-    );
-    assert!((top / bal - 1.0).abs() < 0.02, "top {top} vs balance {bal}");
-    let h = sim.hold(5.0, |_, _| {}).unwrap();
-    println!("parked: {h:?}");
-    assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
-    assert!(h.max_shoe_displacement_m.unwrap() < 1e-3, "{h:?}");
+    // Top strand against the idler's statics: measured −0.5 %.
+    let (mut sim, r) = settled("heavy-6wheel-hybrid", 5.0);
+    assert_track_criteria(&r);
+    assert_stays_parked(&mut sim);
 }
