@@ -477,16 +477,6 @@ impl Simulation {
                             w.inertia_diametral_kg_m2,
                         ),
                     ))
-                    .angular_damping(
-                        if aids.enabled
-                            && scene.track.is_some()
-                            && !scene.terrain.soil_patches.is_empty()
-                        {
-                            aids.wheel_spin_damping_per_s
-                        } else {
-                            0.0
-                        },
-                    )
                     .can_sleep(false),
             );
             let wheel_colliders = if scene.track.is_some() {
@@ -674,6 +664,8 @@ impl Simulation {
             soil: None,
         };
         sim.soil = crate::soil_contact::build(&mut sim)?;
+        // The wheels' spin damping depends on the soil just attached: set once, in one place.
+        sim.set_wheel_spin_damping(true);
         sim.read_arms();
         Ok(sim)
     }
