@@ -10,11 +10,12 @@
 //! Variants are built from the scene text (`toml_edit`) and loaded through the scene crate, so its
 //! checks (the sprocket fit, the loop closure) hold for every one of them.
 
+mod common;
+
 use std::fmt::Write as _;
 use std::time::Instant;
 
 use plotters::prelude::*;
-use plotters::style::{FontStyle, register_font};
 use toml_edit::{Array, DocumentMut, value};
 use tracksim_scene::{InitialPose, Scene, Track, Vehicle, wrap};
 use tracksim_sim::{SimOptions, Simulation};
@@ -701,14 +702,7 @@ fn plot(rows: &[Row], file: &str) -> Res {
 }
 
 fn main() -> Res {
-    let mut args = std::env::args().skip(1);
-    let out = args.next().unwrap_or_else(|| "docs/img".into());
-    let font = args
-        .next()
-        .unwrap_or_else(|| "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf".into());
-    let bytes: &'static [u8] = Box::leak(std::fs::read(&font)?.into_boxed_slice());
-    register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| "bad font")?;
-    std::fs::create_dir_all(&out)?;
+    let out = common::figure_output()?;
     let csv = std::env::var("CSV").unwrap_or_else(|_| "/tmp/scaling.csv".into());
 
     let rows = if std::env::var("PLOT_ONLY").is_ok() {

@@ -7,8 +7,9 @@
 //! `cargo run --release -p tracksim-sim --example soil_figures [OUT_DIR] [FONT.ttf]` (defaults
 //! `docs/img`, DejaVu Sans).
 
+mod common;
+
 use plotters::prelude::*;
-use plotters::style::{FontStyle, register_font};
 use tracksim_scene::{InitialPose, SoilPatch, soil::named_soil};
 use tracksim_sim::{SimOptions, Simulation};
 
@@ -17,14 +18,7 @@ type Res = Result<(), Box<dyn std::error::Error>>;
 const SOILS: [&str; 3] = ["sandy_loam_lll_15", "dry_sand", "clayey_soil_thai_38"];
 
 fn main() -> Res {
-    let mut args = std::env::args().skip(1);
-    let out = args.next().unwrap_or_else(|| "docs/img".into());
-    let font = args
-        .next()
-        .unwrap_or_else(|| "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf".into());
-    let bytes: &'static [u8] = Box::leak(std::fs::read(&font)?.into_boxed_slice());
-    register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| "bad font")?;
-    std::fs::create_dir_all(&out)?;
+    let out = common::figure_output()?;
 
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
