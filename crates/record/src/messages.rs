@@ -153,6 +153,18 @@ pub struct ResultMsg {
     pub summary: Value,
 }
 
+/// The JSON schema of a message object: its title (the schema name), properties and required
+/// keys. Studio 1.48 needs `type` and `properties` on every object (docs/recording.md).
+pub(crate) fn message_schema(title: &str, properties: Value, required: &[&str]) -> Value {
+    json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": title,
+        "type": "object",
+        "properties": properties,
+        "required": required
+    })
+}
+
 /// A JSON-schema number with its description (unit included).
 pub(crate) fn number(description: &str) -> Value {
     json!({"type": "number", "description": description})
@@ -162,11 +174,9 @@ impl Series for StationsMsg {
     const TOPIC: &'static str = TOPIC_STATIONS;
     const SCHEMA_NAME: &'static str = "tracksim.Stations";
     fn json_schema() -> Value {
-        json!({
-            "$schema": "https://json-schema.org/draft/2020-12/schema",
-            "title": Self::SCHEMA_NAME,
-            "type": "object",
-            "properties": {
+        message_schema(
+            Self::SCHEMA_NAME,
+            json!({
                 "time_s": number("simulated time, s"),
                 "stations": {
                     "type": "array",
@@ -186,9 +196,9 @@ impl Series for StationsMsg {
                                      "spring_torque_nm", "damping_torque_nm", "on_stop"]
                     }
                 }
-            },
-            "required": ["time_s", "stations"]
-        })
+            }),
+            &["time_s", "stations"],
+        )
     }
 }
 
@@ -196,11 +206,9 @@ impl Series for HullMsg {
     const TOPIC: &'static str = TOPIC_HULL;
     const SCHEMA_NAME: &'static str = "tracksim.Hull";
     fn json_schema() -> Value {
-        json!({
-            "$schema": "https://json-schema.org/draft/2020-12/schema",
-            "title": Self::SCHEMA_NAME,
-            "type": "object",
-            "properties": {
+        message_schema(
+            Self::SCHEMA_NAME,
+            json!({
                 "time_s": number("simulated time, s"),
                 "clearance_m": number("world z of the hull origin (belly centre), m"),
                 "height_m": number("world z of the centre of gravity, m"),
@@ -210,10 +218,19 @@ impl Series for HullMsg {
                 "angular_speed_rad_s": number("angular speed, rad/s"),
                 "cg_x_m": number("world x of the centre of gravity, m"),
                 "cg_y_m": number("world y of the centre of gravity, m")
-            },
-            "required": ["time_s", "clearance_m", "height_m", "pitch_deg", "roll_deg",
-                         "speed_mps", "angular_speed_rad_s", "cg_x_m", "cg_y_m"]
-        })
+            }),
+            &[
+                "time_s",
+                "clearance_m",
+                "height_m",
+                "pitch_deg",
+                "roll_deg",
+                "speed_mps",
+                "angular_speed_rad_s",
+                "cg_x_m",
+                "cg_y_m",
+            ],
+        )
     }
 }
 
@@ -221,18 +238,21 @@ impl Series for GroundMsg {
     const TOPIC: &'static str = TOPIC_GROUND;
     const SCHEMA_NAME: &'static str = "tracksim.Ground";
     fn json_schema() -> Value {
-        json!({
-            "$schema": "https://json-schema.org/draft/2020-12/schema",
-            "title": Self::SCHEMA_NAME,
-            "type": "object",
-            "properties": {
+        message_schema(
+            Self::SCHEMA_NAME,
+            json!({
                 "time_s": number("simulated time, s"),
                 "ground_reaction_n": number("sum of the vertical contact forces, N"),
                 "weight_n": number("weight of the vehicle, N"),
                 "reaction_error_rel": number("ground_reaction_n / weight_n - 1")
-            },
-            "required": ["time_s", "ground_reaction_n", "weight_n", "reaction_error_rel"]
-        })
+            }),
+            &[
+                "time_s",
+                "ground_reaction_n",
+                "weight_n",
+                "reaction_error_rel",
+            ],
+        )
     }
 }
 
@@ -256,18 +276,16 @@ impl Series for TrackMsg {
             "required": ["tensioner_force_n", "tensioner_travel_m", "max_pin_gap_m", "ground_force_n", "tension_n", "shoe_ground_force_n",
                          "shoe_pressure_pa"]
         });
-        json!({
-            "$schema": "https://json-schema.org/draft/2020-12/schema",
-            "title": Self::SCHEMA_NAME,
-            "type": "object",
-            "properties": {
+        message_schema(
+            Self::SCHEMA_NAME,
+            json!({
                 "time_s": number("simulated time, s"),
                 "max_penetration_m": number("deepest contact penetration, m"),
                 "left": side,
                 "right": side
-            },
-            "required": ["time_s", "max_penetration_m", "left", "right"]
-        })
+            }),
+            &["time_s", "max_penetration_m", "left", "right"],
+        )
     }
 }
 
@@ -275,11 +293,9 @@ impl Series for ResultMsg {
     const TOPIC: &'static str = TOPIC_RESULT;
     const SCHEMA_NAME: &'static str = "tracksim.Result";
     fn json_schema() -> Value {
-        json!({
-            "$schema": "https://json-schema.org/draft/2020-12/schema",
-            "title": Self::SCHEMA_NAME,
-            "type": "object",
-            "properties": {
+        message_schema(
+            Self::SCHEMA_NAME,
+            json!({
                 "time_s": number("simulated time at the end, s"),
                 "status": {"type": "string", "enum": ["complete", "interrupted", "failed"]},
                 "reason": {"type": "string"},
@@ -290,9 +306,9 @@ impl Series for ResultMsg {
                     "properties": {},
                     "additionalProperties": true
                 }
-            },
-            "required": ["time_s", "status", "reason", "summary"]
-        })
+            }),
+            &["time_s", "status", "reason", "summary"],
+        )
     }
 }
 

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use tracksim_sim::Simulation;
 
-use crate::messages::{Series, number};
+use crate::messages::{Series, message_schema, number};
 
 /// Topic of the instrumented pad's series ([`PadMsg`]).
 pub const TOPIC_PAD: &str = "/pad";
@@ -49,11 +49,9 @@ impl Series for PadMsg {
     const TOPIC: &'static str = TOPIC_PAD;
     const SCHEMA_NAME: &'static str = "tracksim.Pad";
     fn json_schema() -> Value {
-        json!({
-            "$schema": "https://json-schema.org/draft/2020-12/schema",
-            "title": Self::SCHEMA_NAME,
-            "type": "object",
-            "properties": {
+        message_schema(
+            Self::SCHEMA_NAME,
+            json!({
                 "time_s": number("simulated time, s"),
                 "distance_m": number("distance driven since the drive-over started, m"),
                 "side": {"type": "string", "enum": ["left", "right"]},
@@ -66,10 +64,22 @@ impl Series for PadMsg {
                 "on_pad": {"type": "string", "description": "bodies on the platform, comma separated"},
                 "ground_source": {"type": "string"},
                 "hull_x_m": number("pad centre, hull x, m")
-            },
-            "required": ["time_s", "distance_m", "side", "shoe", "platform_up_n", "platform_down_n",
-                         "pressure_pa", "link_tension_n", "run", "on_pad", "ground_source", "hull_x_m"]
-        })
+            }),
+            &[
+                "time_s",
+                "distance_m",
+                "side",
+                "shoe",
+                "platform_up_n",
+                "platform_down_n",
+                "pressure_pa",
+                "link_tension_n",
+                "run",
+                "on_pad",
+                "ground_source",
+                "hull_x_m",
+            ],
+        )
     }
 }
 
