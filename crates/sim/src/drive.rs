@@ -167,9 +167,11 @@ impl Simulation {
         })
     }
 
-    /// Switch the settling aids that drag on absolute velocities (hull and track-body damping) on
-    /// or off, leaving the arm dampers as they are.
+    /// Switch the settling aids that drag on absolute velocities (hull, track-body and, over soil,
+    /// road-wheel spin damping) on or off, leaving the arm dampers as they are.
     pub fn set_drag_aids(&mut self, on: bool) {
+        self.drag_aids_on = on;
+        self.set_wheel_spin_damping(on);
         let a = self.aids();
         let (hl, ha, tl, ta) = if on && a.enabled {
             (

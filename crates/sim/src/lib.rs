@@ -51,8 +51,8 @@ pub use soil_contact::{
 };
 pub use track::sensors::PerSide;
 pub use track::{
-    PadFootprint, PadGroundSource, PadReading, PlatformDown, RigidGround, TrackReport, TrackRun,
-    TrackSideReport, WheelOnShoe,
+    PadFootprint, PadGroundSource, PadReading, PlatformDown, RigidGround, SoilGround, TrackReport,
+    TrackRun, TrackSideReport, WheelOnShoe,
 };
 pub use world::{
     BodyKind, BodyShape, BodyView, HullState, LIFT_OFF_LOAD_REL, LIFT_OFF_PERSIST_S,

@@ -60,6 +60,15 @@ pub struct SettlingAids {
     /// they were but made the hybrid's 7 m drive-over diverge (at 7 s with the damping switched off
     /// for the drive, at 45 s with it kept), which says how sensitive that drive is to its start.
     pub wheel_spin_damping_per_s: f64,
+    /// Linear and angular damping of each track shoe and connector when the terrain has soil
+    /// patches, 1/s, in place of `track_linear_damping_per_s` and `track_angular_damping_per_s`
+    /// (the soil's implicit damping of a loaded shoe comes on top). Default 80. On soil the shoes
+    /// and light connectors kept flicking (bursts of 0.1–1 m/s) and the loads drifting long after
+    /// the hull was at rest: at 20 1/s, 12 of the 18 settles of the three tracked reference
+    /// vehicles on three soils from the drop and from the analytic pose reached the criteria
+    /// within 10 s (the M113 on sandy loam from neither start); at 80 1/s, 15, and every
+    /// vehicle on every soil from the analytic pose (docs/soil.md, "With the track").
+    pub track_damping_over_soil_per_s: f64,
 }
 
 impl Default for SettlingAids {
@@ -73,6 +82,7 @@ impl Default for SettlingAids {
             track_linear_damping_per_s: 20.0,
             track_angular_damping_per_s: 20.0,
             wheel_spin_damping_per_s: 20.0,
+            track_damping_over_soil_per_s: 80.0,
         }
     }
 }

@@ -307,13 +307,15 @@ impl SoilContact {
     /// Step the grids with the bodies at their current poses and apply the soil's forces to them
     /// (after resetting their forces, and their torques where nothing else resets them). With
     /// `shear` false only the normal pressures act (the frictionless settle aid).
+    /// `track_damping_per_s` is the settling aid's damping of the shoes and connectors (linear,
+    /// angular; zero when the drag aids are off), to which the soil's implicit damping is added.
     pub(crate) fn apply(
         &mut self,
         world: &mut PhysicsWorld,
         dt: f64,
         shear: bool,
         time_s: f64,
-        aids: &crate::SettlingAids,
+        track_damping_per_s: (f64, f64),
     ) -> Result<(), SimError> {
         let ke = self
             .grids
@@ -445,12 +447,9 @@ impl SoilContact {
             // linear spring, stable for any step, and it vanishes at rest. K is the elastic
             // `K_e·A` (an upper bound of the plastic slope at working sinkages), its rotational
             // counterpart `K_e·A·e²/12` over the footprint's longest extent `e`.
-            let (base_lin, base_ang) = match (b.owner, aids.enabled) {
-                (SoilOwner::Shoe(..), true) => (
-                    aids.track_linear_damping_per_s,
-                    aids.track_angular_damping_per_s,
-                ),
-                _ => (0.0, 0.0),
+            let (base_lin, base_ang) = match b.owner {
+                SoilOwner::Shoe(..) => track_damping_per_s,
+                SoilOwner::Wheel(_) => (0.0, 0.0),
             };
             let (mut lin, mut ang) = (base_lin, base_ang);
             // Shoes only: on the bare wheels (which pass their tests without it) it made the
@@ -490,14 +489,7 @@ impl SoilContact {
         }
         // A light connector pinned between two soil-damped shoes jitters unless the chain is
         // damped at one rate: it takes the larger of its neighbours' rates.
-        let (base_lin, base_ang) = if aids.enabled {
-            (
-                aids.track_linear_damping_per_s,
-                aids.track_angular_damping_per_s,
-            )
-        } else {
-            (0.0, 0.0)
-        };
+        let (base_lin, base_ang) = track_damping_per_s;
         for &(h, a, b) in &self.connectors {
             let (la, aa) = self.extra_damping[a];
             let (lb, ab) = self.extra_damping[b];

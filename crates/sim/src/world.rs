@@ -186,6 +186,9 @@ pub(crate) struct SimStation {
     axis_hull: Vector,
     /// Settling-aid damper, N·m·s/rad.
     pub(crate) aid_damping: f64,
+    /// Inertia of the arm and wheel about the pivot, kg·m²: what an arm damper acts on when
+    /// nothing implicit holds the wheel (see [`Simulation::apply_torques`]).
+    arm_inertia_kg_m2: f64,
     // Latest readings.
     pub(crate) beta: f64,
     pub(crate) beta_rate: f64,
@@ -224,6 +227,8 @@ pub struct Simulation {
     pub(crate) scene: Scene,
     statics: Option<Equilibrium>,
     aids: SettlingAids,
+    /// Whether the aids that drag on absolute velocities act ([`Simulation::set_drag_aids`]).
+    pub(crate) drag_aids_on: bool,
     threads: u32,
     initial_pose: InitialPose,
     start_origin: Vector,
@@ -577,6 +582,7 @@ impl Simulation {
                 joint,
                 axis_hull,
                 aid_damping,
+                arm_inertia_kg_m2: inertia_about_pivot,
                 beta,
                 beta_rate: 0.0,
                 load_n: 0.0,
@@ -637,6 +643,7 @@ impl Simulation {
             None => None,
         };
         let mut sim = Simulation {
+            drag_aids_on: true,
             pad,
             drive_origin: None,
             excursion_allowance_m: 0.0,
@@ -664,6 +671,9 @@ impl Simulation {
             soil: None,
         };
         sim.soil = crate::soil_contact::build(&mut sim)?;
+        if sim.soil.is_some() {
+            sim.set_pad_ground_source(Box::new(crate::track::pad::SoilGround));
+        }
         // The wheels' spin damping depends on the soil just attached: set once, in one place.
         sim.set_wheel_spin_damping(true);
         sim.read_arms();
@@ -839,9 +849,27 @@ impl Simulation {
 
     /// Spring, unit damping, damper and aid torques from the current arm states, applied on the
     /// arms and, opposite, on the hull (forces are reset first: they persist in rapier).
+    ///
+    /// The torques are explicit, once a step. An explicit damper `c` on an inertia `I` overshoots
+    /// (reverses the motion it damps) for `c·dt/I > 1` and blows up for `c·dt/I > 2`. On rigid
+    /// ground the wheel's support is one of rapier's implicit contacts, the arm cannot turn without
+    /// moving the hull, and the inertia the damper meets is large. Over soil the support is the
+    /// soil's explicit force, so the damper meets little more than the arm and wheel's own inertia
+    /// `I_a`: there the hybrid's rotary dampers (`c·dt/I_a` ≈ 1.4) and orifice struts (`c ∝ |v|`)
+    /// blew up within 0.03 s of the start. So over soil the dampers' total coefficient (the secant
+    /// `−τ(β̇)/β̇` of the damping laws and the aid) is capped at `I_a/dt`, the most an explicit step
+    /// can take without reversing the arm: below the cap nothing changes, above it the damper stops
+    /// the arm's own motion in one step. (Backward Euler on `I_a`, `τ = −c·β̇/(1 + c·dt/I_a)`, weakens
+    /// every damper: the bare M113 then no longer settled on clay. A rapier joint motor would be
+    /// implicit on the true inertia, but it also damps the solver's position-correction velocities:
+    /// it held about 1 kN·m on each arm at rest and moved the paper vehicle's settled loads by 6 %.)
     fn apply_torques(&mut self) {
         let hull_rot = *self.world.bodies[self.hull].rotation();
         let aids_on = self.aids.enabled;
+        let soil_dt = self
+            .soil
+            .is_some()
+            .then_some(self.world.integration_parameters.dt);
         let mut hull_torque = Vector::ZERO;
         for s in &mut self.stations {
             let (beta, rate) = (s.beta, s.beta_rate);
@@ -849,6 +877,19 @@ impl Simulation {
             s.damping_torque = s.st.spring.damping_torque_nm(beta, rate)
                 + s.st.damper.map_or(0.0, |d| d.torque_nm(beta, rate));
             s.aid_torque = if aids_on { -s.aid_damping * rate } else { 0.0 };
+            if let Some(dt) = soil_dt {
+                // The secant coefficient of the damping torques, capped at I_a/dt.
+                let c = if rate.abs() > 1e-12 {
+                    (-(s.damping_torque + s.aid_torque) / rate).max(0.0)
+                } else {
+                    0.0
+                };
+                let cap = s.arm_inertia_kg_m2 / dt;
+                if c > cap {
+                    s.damping_torque *= cap / c;
+                    s.aid_torque *= cap / c;
+                }
+            }
             let t = (hull_rot * s.axis_hull) * (s.spring_torque + s.damping_torque + s.aid_torque);
             let arm = &mut self.world.bodies[s.arm];
             arm.reset_torques(false);
@@ -895,7 +936,12 @@ impl Simulation {
             // Shear follows the ground's friction (off during the frictionless settle aid).
             let shear = self.world.colliders[self.ground_collider].friction() > 0.0;
             let dt = self.world.integration_parameters.dt;
-            soil.apply(&mut self.world, dt, shear, self.time_s, &self.aids)?;
+            let d = if self.drag_aids_on && self.aids.enabled {
+                self.aids.track_damping_over_soil_per_s
+            } else {
+                0.0
+            };
+            soil.apply(&mut self.world, dt, shear, self.time_s, (d, d))?;
         }
         let recycling = self.world.integration_parameters.contact_recycling;
         if self.refresh_contacts {

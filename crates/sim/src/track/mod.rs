@@ -19,7 +19,8 @@ use rapier3d_f64::prelude::*;
 use tracksim_scene::{Side, Track};
 
 pub use pad::{
-    PadFootprint, PadGroundSource, PadReading, PlatformDown, RigidGround, TrackRun, WheelOnShoe,
+    PadFootprint, PadGroundSource, PadReading, PlatformDown, RigidGround, SoilGround, TrackRun,
+    WheelOnShoe,
 };
 pub use sensors::{TrackReport, TrackSideReport};
 

@@ -6,7 +6,9 @@
 //!   normal (positive pressing the pad outwards, towards the ground on the bottom run);
 //! - **platform down**: the force of the ground on its ground face and its mean pressure over the
 //!   pad's footprint (`pad_length × width`), from a [`PadGroundSource`]: on the rigid halfspace the
-//!   solver's contact forces; a soil model plugs in its own ([`Simulation::set_pad_ground_source`]);
+//!   solver's contact forces ([`RigidGround`]); with soil patches the soil's node pressures under
+//!   the pad plus any rigid part ([`SoilGround`], chosen by the simulation when the terrain has
+//!   patches); another ground model plugs in its own ([`Simulation::set_pad_ground_source`]);
 //! - **link tension**: the axial force of the link between its two pins, the mean of the two pin
 //!   forces (from the bodies' Newton–Euler balances, [`super::sensors`]) along the shoe's pin line;
 //! - where on the loop it is ([`TrackRun`]) and which wheel stands on it.
@@ -66,6 +68,9 @@ pub struct PadFootprint {
     /// Normal force of the rigid ground on the ground face from the solver's contacts, N (world z,
     /// positive upwards).
     pub rigid_contact_n: f64,
+    /// Vertical force of the soil on the shoe in the last step, N: the sum of the node pressures
+    /// under its ground face times the nodes' areas (0 off the soil patches).
+    pub soil_contact_n: f64,
 }
 
 /// What the platform reads when it faces the ground.
@@ -102,6 +107,26 @@ impl PadGroundSource for RigidGround {
     }
 }
 
+/// Soil patches in the ground: the soil's node pressures under the pad's ground face (summed by the
+/// grid as the shoe's soil force), plus the rigid contacts where the pad stands off the patches
+/// (a pad straddling a patch edge gets both, each on its part). The pressure is that force over
+/// the footprint.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SoilGround;
+
+impl PadGroundSource for SoilGround {
+    fn name(&self) -> &'static str {
+        "soil"
+    }
+    fn platform_down(&self, pad: &PadFootprint) -> PlatformDown {
+        let force_n = pad.rigid_contact_n + pad.soil_contact_n;
+        PlatformDown {
+            force_n,
+            pressure_pa: force_n / (pad.length_m * pad.width_m),
+        }
+    }
+}
+
 /// One reading of the instrumented pad.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct PadReading {
@@ -121,7 +146,7 @@ pub struct PadReading {
     pub platform_down_n: f64,
     /// Mean pressure of the pad on the ground, Pa.
     pub pressure_pa: f64,
-    /// Where the platform-down reading comes from (`rigid`).
+    /// Where the platform-down reading comes from (`rigid`, or `soil` with soil patches).
     pub ground_source: &'static str,
     /// Axial force of the link between the shoe's two pins, N (positive in tension).
     pub link_tension_n: f64,
@@ -240,6 +265,11 @@ impl Simulation {
             0.0,
             0.5 * t.pad_thickness_m - t.thickness_m(),
         ));
+        let soil = self
+            .soil
+            .as_ref()
+            .and_then(|soil| soil.state_of(crate::soil_contact::SoilOwner::Shoe(side.side, p.shoe)))
+            .map_or(0.0, |s| s.force_n[2]);
         let down = p.source.platform_down(&PadFootprint {
             centre_m: arr(face),
             outward: arr(-ez),
@@ -247,6 +277,7 @@ impl Simulation {
             length_m: t.pad_length_m,
             width_m: t.width_m,
             rigid_contact_n: rigid,
+            soil_contact_n: soil,
         });
 
         // Link tension: the mean of the two pin forces on the shoe along its pin line.
