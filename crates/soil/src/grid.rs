@@ -501,7 +501,8 @@ impl SoilGrid {
         self.hits.clear();
         let surface = self.options.surface_z_m;
         for (bi, q) in bodies.iter().enumerate() {
-            let Some((ix0, ix1, iy0, iy1)) = self.index_range(&q.shape.xy_bounds()) else {
+            let Some((ix0, ix1, iy0, iy1)) = self.index_range(&q.shape.xy_bounds_below(surface))
+            else {
                 continue;
             };
             for iy in iy0..=iy1 {

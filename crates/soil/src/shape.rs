@@ -38,6 +38,13 @@ pub trait ContactShape {
     /// World z of the shape's lowest point on the vertical line through `(x, y)`, or `None` when the
     /// line misses the shape.
     fn bottom_z(&self, x: f64, y: f64) -> Option<f64>;
+    /// World x–y rectangle that contains every point of the shape below height `z_m`: the only
+    /// part that can load the nodes of a surface at `z_m`. An inverted rectangle (`x_min > x_max`)
+    /// when no part is below. By default [`ContactShape::xy_bounds`].
+    fn xy_bounds_below(&self, z_m: f64) -> XyBounds {
+        let _ = z_m;
+        self.xy_bounds()
+    }
 }
 
 /// A horizontal, axis-aligned rectangular plate whose bottom face is at world height `z_m`.
@@ -127,6 +134,44 @@ impl ContactShape for Cylinder {
             self.half_width_m * ak.abs() + self.radius_m * (1.0 - ak * ak).max(0.0).sqrt()
         };
         let (ex, ey) = (ext(a.x), ext(a.y));
+        XyBounds {
+            x_min: self.center.x - ex,
+            x_max: self.center.x + ex,
+            y_min: self.center.y - ey,
+            y_max: self.center.y + ey,
+        }
+    }
+
+    /// For an axis within about 6° of horizontal, the chord of the wheel below `z_m` instead of its
+    /// whole footprint (a wheel sunk by a third of its radius covers 75 % of its length): the grid
+    /// asks `bottom_z` at every node of these bounds.
+    fn xy_bounds_below(&self, z_m: f64) -> XyBounds {
+        let a = self.axis.normalize();
+        let horizontal = (1.0 - a.z * a.z).max(0.0).sqrt();
+        if a.z.abs() > 0.1 {
+            return self.xy_bounds();
+        }
+        // Height of the lowest end centre above z, measured in the cross-section's plane.
+        let h = (self.center.z - self.half_width_m * a.z.abs() - z_m) / horizontal;
+        if h >= self.radius_m {
+            return XyBounds {
+                x_min: self.center.x + 1.0,
+                x_max: self.center.x - 1.0,
+                y_min: self.center.y + 1.0,
+                y_max: self.center.y - 1.0,
+            };
+        }
+        let chord = if h > 0.0 {
+            (self.radius_m * self.radius_m - h * h).sqrt()
+        } else {
+            self.radius_m
+        };
+        // e_h: horizontal, across the axis; the tilt moves the section's points by at most
+        // r·|a_z|/|a_xy| horizontally.
+        let (hx, hy) = (a.y / horizontal, -a.x / horizontal);
+        let margin = self.radius_m * a.z.abs() / horizontal;
+        let ex = self.half_width_m * a.x.abs() + chord * hx.abs() + margin;
+        let ey = self.half_width_m * a.y.abs() + chord * hy.abs() + margin;
         XyBounds {
             x_min: self.center.x - ex,
             x_max: self.center.x + ex,

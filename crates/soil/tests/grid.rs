@@ -311,3 +311,52 @@ fn a_vehicle_sized_step_is_cheap() {
     assert_eq!(grid.patches().len(), 2);
     assert!(per_step < 5e-3, "{per_step} s per step");
 }
+
+/// A wheel's bounds below the surface (the grid visits only their nodes) hold every point where
+/// the wheel reaches below it, for level and tilted axles and several sinkages: checked on a 2 mm
+/// lattice over the whole footprint against `bottom_z`. Above the surface the bounds are empty.
+#[test]
+fn a_wheels_bounds_below_the_surface_hold_all_of_it_below() {
+    for (axis, cz) in [
+        (Vector3::y(), 0.25),
+        (Vector3::y(), 0.10),
+        (Vector3::new(0.0, 1.0, 0.05).normalize(), 0.28),
+        (Vector3::new(0.3, 1.0, -0.08).normalize(), 0.2),
+    ] {
+        let w = Cylinder {
+            center: Point3::new(0.4, -0.2, cz),
+            axis,
+            radius_m: 0.3,
+            half_width_m: 0.12,
+        };
+        let (all, below) = (w.xy_bounds(), w.xy_bounds_below(0.0));
+        assert!(
+            below.x_max - below.x_min < all.x_max - all.x_min,
+            "{axis:?} {cz}"
+        );
+        let n = 400;
+        for i in 0..=n {
+            for j in 0..=n {
+                let x = all.x_min + (all.x_max - all.x_min) * i as f64 / n as f64;
+                let y = all.y_min + (all.y_max - all.y_min) * j as f64 / n as f64;
+                if w.bottom_z(x, y).is_some_and(|z| z < 0.0) {
+                    assert!(
+                        x >= below.x_min
+                            && x <= below.x_max
+                            && y >= below.y_min
+                            && y <= below.y_max,
+                        "{axis:?} cz {cz}: ({x:.4}, {y:.4}) below the surface, outside {below:?}"
+                    );
+                }
+            }
+        }
+    }
+    let high = Cylinder {
+        center: Point3::new(0.0, 0.0, 0.31),
+        axis: Vector3::y(),
+        radius_m: 0.3,
+        half_width_m: 0.1,
+    };
+    let b = high.xy_bounds_below(0.0);
+    assert!(b.x_min > b.x_max && b.y_min > b.y_max);
+}
