@@ -229,18 +229,23 @@ impl Belt {
             sweep,
         });
         wrapped[0].1 += sweep;
+        Ok(Belt::from_segs(segs, wrapped))
+    }
+
+    /// The belt of `segs` in order, with each segment's start and the total length.
+    fn from_segs(segs: Vec<Seg>, wrapped: Vec<(Circle, f64)>) -> Belt {
         let mut starts = Vec::with_capacity(segs.len());
         let mut total = 0.0;
         for s in &segs {
             starts.push(total);
             total += s.len();
         }
-        Ok(Belt {
+        Belt {
             segs,
             starts,
             length_m: total,
             wrapped,
-        })
+        }
     }
 
     /// The belt with its top run hanging under its weight: from the top of the first circle the
@@ -374,18 +379,7 @@ impl Belt {
             });
         }
         segs.extend(self.segs[kb + 1..].iter().cloned());
-        let mut starts = Vec::with_capacity(segs.len());
-        let mut total = 0.0;
-        for s in &segs {
-            starts.push(total);
-            total += s.len();
-        }
-        Belt {
-            segs,
-            starts,
-            length_m: total,
-            wrapped: self.wrapped,
-        }
+        Belt::from_segs(segs, self.wrapped)
     }
 
     /// The point at arc length `s` from the start (taken modulo the length).
@@ -644,6 +638,15 @@ mod tests {
         Circle { x, z, r, part }
     }
 
+    /// 1 kN/m at 10 kN: a free mid-span sag of 0.2 m over 4 m.
+    fn test_sag() -> Sag {
+        Sag {
+            weight_n_per_m: 1000.0,
+            tension_n: 10e3,
+            shoe_pin_spacing_m: 0.1,
+        }
+    }
+
     /// The top run between two small circles (a wheel far below) hangs as the free parabola:
     /// mid-span sag `w·L²/(8H)` and extra length `8d²/(3L)` (the closed forms of `H·z″ = w` with both
     /// ends fixed; the ends' 1 cm circles shorten the free span by a few mm).
@@ -655,11 +658,7 @@ mod tests {
             c(2.0, -2.0, 0.3, Part::RoadWheel(0)),
         ];
         let belt = Belt::around(&cs).unwrap();
-        let sag = Sag {
-            weight_n_per_m: 1000.0,
-            tension_n: 10e3,
-            shoe_pin_spacing_m: 0.1,
-        };
+        let sag = test_sag();
         let hung = belt.clone().sagged(&cs, &sag);
         let d = 1000.0 * 16.0 / (8.0 * 10e3);
         let lowest = (0..=20000)
@@ -689,11 +688,7 @@ mod tests {
             c(4.0, 0.49, 0.01, Part::Idler),
             c(2.0, -0.2, 0.5, Part::RoadWheel(0)),
         ];
-        let sag = Sag {
-            weight_n_per_m: 1000.0,
-            tension_n: 10e3,
-            shoe_pin_spacing_m: 0.1,
-        };
+        let sag = test_sag();
         let hung = Belt::around(&cs).unwrap().sagged(&cs, &sag);
         let r = 0.5_f64.hypot(0.05);
         let mut touch = f64::INFINITY;
