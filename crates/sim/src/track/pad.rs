@@ -82,6 +82,16 @@ pub struct PlatformDown {
     pub pressure_pa: f64,
 }
 
+impl PlatformDown {
+    /// A normal force and its mean pressure over the pad's footprint.
+    pub fn over_footprint(force_n: f64, pad: &PadFootprint) -> PlatformDown {
+        PlatformDown {
+            force_n,
+            pressure_pa: force_n / (pad.length_m * pad.width_m),
+        }
+    }
+}
+
 /// Where the platform-down reading comes from: the rigid ground's contacts ([`RigidGround`]), or
 /// a soil model that sums its node pressures under the footprint.
 pub trait PadGroundSource: Send {
@@ -100,10 +110,7 @@ impl PadGroundSource for RigidGround {
         "rigid"
     }
     fn platform_down(&self, pad: &PadFootprint) -> PlatformDown {
-        PlatformDown {
-            force_n: pad.rigid_contact_n,
-            pressure_pa: pad.rigid_contact_n / (pad.length_m * pad.width_m),
-        }
+        PlatformDown::over_footprint(pad.rigid_contact_n, pad)
     }
 }
 
@@ -119,11 +126,7 @@ impl PadGroundSource for SoilGround {
         "soil"
     }
     fn platform_down(&self, pad: &PadFootprint) -> PlatformDown {
-        let force_n = pad.rigid_contact_n + pad.soil_contact_n;
-        PlatformDown {
-            force_n,
-            pressure_pa: force_n / (pad.length_m * pad.width_m),
-        }
+        PlatformDown::over_footprint(pad.rigid_contact_n + pad.soil_contact_n, pad)
     }
 }
 
