@@ -171,27 +171,6 @@ impl Simulation {
     /// road-wheel spin damping) on or off, leaving the arm dampers as they are.
     pub fn set_drag_aids(&mut self, on: bool) {
         self.drag_aids_on = on;
-        self.set_wheel_spin_damping(on);
-        let a = self.aids();
-        let (hl, ha, tl, ta) = if on && a.enabled {
-            (
-                a.hull_linear_damping_per_s,
-                a.hull_angular_damping_per_s,
-                a.track_linear_damping_per_s,
-                a.track_angular_damping_per_s,
-            )
-        } else {
-            (0.0, 0.0, 0.0, 0.0)
-        };
-        let hull = &mut self.world.bodies[self.hull];
-        hull.set_linear_damping(hl);
-        hull.set_angular_damping(ha);
-        for side in &self.tracks {
-            for h in &side.chain {
-                let b = &mut self.world.bodies[*h];
-                b.set_linear_damping(tl);
-                b.set_angular_damping(ta);
-            }
-        }
+        self.apply_drag_aids();
     }
 }

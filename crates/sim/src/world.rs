@@ -674,8 +674,8 @@ impl Simulation {
         if sim.soil.is_some() {
             sim.set_pad_ground_source(Box::new(crate::track::pad::SoilGround));
         }
-        // The wheels' spin damping depends on the soil just attached: set once, in one place.
-        sim.set_wheel_spin_damping(true);
+        // The drag aids' rates depend on the soil just attached.
+        sim.apply_drag_aids();
         sim.read_arms();
         Ok(sim)
     }
@@ -740,28 +740,45 @@ impl Simulation {
         self.stations.iter().map(|s| s.aid_damping).collect()
     }
 
-    /// Switch the settling aids (arm dampers and hull damping) on or off.
+    /// Switch the settling aids (arm dampers and the drag aids) on or off.
     pub fn set_aids_enabled(&mut self, enabled: bool) {
         self.aids.enabled = enabled;
-        let (lin, ang) = if enabled {
+        self.apply_drag_aids();
+    }
+
+    /// The settling aid's damping of the track's shoes and connectors, (linear, angular) 1/s:
+    /// [`SettlingAids::track_damping_over_soil_per_s`] with soil patches, the rigid-ground rates
+    /// otherwise, nothing when the aids or the drag aids are off.
+    pub(crate) fn track_aid_damping_per_s(&self) -> (f64, f64) {
+        let a = &self.aids;
+        if !(a.enabled && self.drag_aids_on) {
+            (0.0, 0.0)
+        } else if self.soil.is_some() {
             (
-                self.aids.hull_linear_damping_per_s,
-                self.aids.hull_angular_damping_per_s,
+                a.track_damping_over_soil_per_s,
+                a.track_damping_over_soil_per_s,
             )
+        } else {
+            (a.track_linear_damping_per_s, a.track_angular_damping_per_s)
+        }
+    }
+
+    /// Set the bodies' damping of the aids that drag on absolute velocities from the switches
+    /// (`aids.enabled`, [`Simulation::set_drag_aids`]): the hull's, the track bodies' and, with a
+    /// track on soil, the road wheels' spin ([`SettlingAids::wheel_spin_damping_per_s`]). Over soil
+    /// the coupling sets the shoes' damping again every step, the aid's plus its own.
+    pub(crate) fn apply_drag_aids(&mut self) {
+        let a = self.aids;
+        let on = a.enabled && self.drag_aids_on;
+        let (hl, ha) = if on {
+            (a.hull_linear_damping_per_s, a.hull_angular_damping_per_s)
         } else {
             (0.0, 0.0)
         };
         let hull = &mut self.world.bodies[self.hull];
-        hull.set_linear_damping(lin);
-        hull.set_angular_damping(ang);
-        let (tl, ta) = if enabled {
-            (
-                self.aids.track_linear_damping_per_s,
-                self.aids.track_angular_damping_per_s,
-            )
-        } else {
-            (0.0, 0.0)
-        };
+        hull.set_linear_damping(hl);
+        hull.set_angular_damping(ha);
+        let (tl, ta) = self.track_aid_damping_per_s();
         for side in &self.tracks {
             for h in &side.chain {
                 let b = &mut self.world.bodies[*h];
@@ -769,19 +786,13 @@ impl Simulation {
                 b.set_angular_damping(ta);
             }
         }
-        self.set_wheel_spin_damping(enabled);
-    }
-
-    /// The road wheels' spin damping aid on or off (only with a track on soil, see
-    /// [`SettlingAids::wheel_spin_damping_per_s`]).
-    pub(crate) fn set_wheel_spin_damping(&mut self, on: bool) {
-        let d = if on && self.aids.enabled && self.has_track() && self.soil.is_some() {
-            self.aids.wheel_spin_damping_per_s
+        let spin = if on && self.has_track() && self.soil.is_some() {
+            a.wheel_spin_damping_per_s
         } else {
             0.0
         };
         for st in &self.stations {
-            self.world.bodies[st.wheel].set_angular_damping(d);
+            self.world.bodies[st.wheel].set_angular_damping(spin);
         }
     }
 
@@ -932,16 +943,12 @@ impl Simulation {
     /// divergence, arms on their stops and wheels off the ground.
     pub fn step(&mut self) -> Result<(), SimError> {
         self.apply_torques();
+        let track_damping = self.track_aid_damping_per_s();
         if let Some(soil) = &mut self.soil {
             // Shear follows the ground's friction (off during the frictionless settle aid).
             let shear = self.world.colliders[self.ground_collider].friction() > 0.0;
             let dt = self.world.integration_parameters.dt;
-            let d = if self.drag_aids_on && self.aids.enabled {
-                self.aids.track_damping_over_soil_per_s
-            } else {
-                0.0
-            };
-            soil.apply(&mut self.world, dt, shear, self.time_s, (d, d))?;
+            soil.apply(&mut self.world, dt, shear, self.time_s, track_damping)?;
         }
         let recycling = self.world.integration_parameters.contact_recycling;
         if self.refresh_contacts {
