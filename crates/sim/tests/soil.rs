@@ -14,6 +14,7 @@
 use tracksim_scene::soil::named_soil;
 use tracksim_scene::{InitialPose, Scene, SoilPatch};
 use tracksim_sim::{SettleReport, SimOptions, Simulation};
+use tracksim_soil::ContactShape;
 
 const SOILS: [&str; 3] = ["sandy_loam_lll_15", "dry_sand", "clayey_soil_thai_38"];
 
@@ -169,18 +170,12 @@ fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() 
 /// The sandy-loam scene with both tracks settles (issue 6) from the analytic start: every settle
 /// criterion (hull at rest, loads steady within 0.2 % over 0.5 s, shoes at rest, pins within 0.5 mm
 /// with the scene's 32 PGS iterations) and the soil carrying the weight within 0.5 %. Measured
-/// (release): settled at 3.67 s, pins 0.42 mm, soil reaction +2e-5, mean sinkage 23.5 mm against the
-/// uniform track's 16.6 mm. It failed (loads drifting 14 %, wheels turning at 0.1–0.2 rad/s) before
+/// (release): settled at 4.33 s, pins 0.42 mm, mean sinkage 22.9 mm against the uniform track's
+/// 16.6 mm. It failed (loads drifting 14 %, wheels turning at 0.1–0.2 rad/s) before
 /// the wheels' spin damping aid (`SettlingAids::wheel_spin_damping_per_s`).
 #[test]
 fn tracked_paper_vehicle_settles_on_sandy_loam() {
-    let s = scene("paper-7wheel-torsion-sandy-loam");
-    let options = SimOptions {
-        initial_pose: Some(InitialPose::Statics),
-        ..SimOptions::default()
-    };
-    let mut sim = Simulation::new(&s, &options).expect("build");
-    let r = sim.settle(|_, _| {}).expect("settle");
+    let (_sim, r) = settle(&scene("paper-7wheel-torsion-sandy-loam"));
     println!(
         "settled {} at {:.2} s: {:?}",
         r.settled, r.settle_sim_s, r.diagnostics
@@ -208,11 +203,11 @@ fn tracked_paper_vehicle_settles_on_sandy_loam() {
 
 /// Platform down on soil (issue 7): over the first 1.5 m of the sandy-loam drive-over, whenever the
 /// pad is on the bottom run and loaded, its pressure is the soil's node pressures under its
-/// footprint. The reference is summed here from the grid's node states over the footprint
-/// rectangle (`pressures_in`, each node standing for its cell's area), not from the coupling's
+/// footprint. The reference is summed here from the grid's node states over the ground face's x-y
+/// bounds (`pressures_in`, each node standing for its cell's area), not from the coupling's
 /// per-body sums that the pad reads; the two can only differ by the nodes a tilted or shifted shoe
 /// claims at the rectangle's edges. The pad lays down after about 0.3 m and L1 rolls over it, so
-/// the comparison covers light and wheel-loaded readings. Measured (release): 203 readings, the
+/// the comparison covers light and wheel-loaded readings. Measured (release): 209 readings, the
 /// largest difference 0.00 % of the reading, peak 269 kPa. (With the footprint taken at the pose
 /// after the step, or as the bare `pad_length × width` rectangle about the body centre, single
 /// readings differed by up to 100 %: a shoe lifting off touches the soil with one edge only.)
@@ -259,26 +254,20 @@ fn on_soil_the_pad_reads_the_node_pressures_under_it() {
         {
             return true;
         }
-        // The nodes under the pad are those under its ground face (the rubber pad's box): the
-        // box's corners in the world bound them.
-        let (hl, hw, hp) = (
+        // The nodes under the pad are those under its ground face, the rubber pad's box below
+        // the steel pad: bounded by the box's own x-y bounds.
+        let (hl, hw, hp, hr) = (
             0.5 * track.pad_length_m,
             0.5 * track.width_m,
             0.5 * track.pad_thickness_m,
+            0.5 * track.rubber_pad_thickness_m,
         );
-        let mut region = tracksim_soil::XyBounds {
-            x_min: f64::INFINITY,
-            x_max: f64::NEG_INFINITY,
-            y_min: f64::INFINITY,
-            y_max: f64::NEG_INFINITY,
-        };
-        for (x, y, z) in box_corners(hl, hw, -hp, -hp - track.rubber_pad_thickness_m) {
-            let w = start.transform_point(&nalgebra::Point3::new(x, y, z));
-            region.x_min = region.x_min.min(w.x);
-            region.x_max = region.x_max.max(w.x);
-            region.y_min = region.y_min.min(w.y);
-            region.y_max = region.y_max.max(w.y);
+        let region = tracksim_soil::OrientedBox {
+            center: start.transform_point(&nalgebra::Point3::new(0.0, 0.0, -hp - hr)),
+            rotation: start.rotation,
+            half_extents: nalgebra::Vector3::new(hl, hw, hr),
         }
+        .xy_bounds();
         let grid = &sim.soil().expect("soil").grids()[0];
         let force_n: f64 = grid.pressures_in(&region).iter().sum::<f64>() * grid.cell_area_m2();
         let nodes_pa = force_n / (track.pad_length_m * track.width_m);
@@ -304,13 +293,4 @@ fn on_soil_the_pad_reads_the_node_pressures_under_it() {
         "pad vs node pressures: {:.2} %",
         100.0 * worst_rel
     );
-}
-
-/// The eight corners of the box `[−hx, hx] × [−hy, hy] × [z0, z1]`.
-fn box_corners(hx: f64, hy: f64, z0: f64, z1: f64) -> impl Iterator<Item = (f64, f64, f64)> {
-    [-hx, hx].into_iter().flat_map(move |x| {
-        [-hy, hy]
-            .into_iter()
-            .flat_map(move |y| [z0, z1].into_iter().map(move |z| (x, y, z)))
-    })
 }
