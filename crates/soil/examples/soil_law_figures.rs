@@ -1,7 +1,7 @@
 //! Draw the figures of `docs/soil.md`: the simulated plate test against Bekker's law, and the
 //! dragged track plate's thrust against the Janosi–Hanamoto closed form.
 //!
-//! `cargo run -p tracksim-soil --example soil_figures [OUT_DIR] [FONT.ttf]` (defaults `docs/img`
+//! `cargo run -p tracksim-soil --example soil_law_figures [OUT_DIR] [FONT.ttf]` (defaults `docs/img`
 //! and DejaVu Sans from `/usr/share/fonts`).
 
 use plotters::prelude::*;
