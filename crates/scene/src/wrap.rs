@@ -403,20 +403,12 @@ impl Belt {
             let c = chords[k % chords.len()];
             // |P(s') − P(s)| grows with s' over less than half a loop; the chord never exceeds the
             // arc, so the root lies in [s + c, s + 2c] for any sensible wheel radius.
-            let (mut lo, mut hi) = (s + c * (1.0 - 1e-12), s + 2.0 * c);
-            let dist = |t: f64| {
+            let (lo, hi) = (s + c * (1.0 - 1e-12), s + 2.0 * c);
+            let overrun = |t: f64| {
                 let q = self.at(t);
-                (q[0] - p[0]).hypot(q[1] - p[1])
+                (q[0] - p[0]).hypot(q[1] - p[1]) - c
             };
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if dist(mid) < c {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            s = 0.5 * (lo + hi);
+            s = root_in(overrun, lo, hi, 1e-12);
             p = self.at(s);
             out.push((s, p));
         }
@@ -429,6 +421,52 @@ impl Belt {
         let pins = self.place(chords, count);
         pins.last().unwrap().0 - self.length_m
     }
+}
+
+/// The root of `f` in `[lo, hi]`, where `f(lo)` and `f(hi)` have opposite signs (or one is zero), to
+/// within `tol` of it: the Illinois variant of regula falsi, which keeps the bracket of bisection but
+/// converges superlinearly on the smooth pieces of a belt (a few evaluations where bisection took
+/// 60; laying out the loops was 90 % of building a tracked world).
+fn root_in(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64) -> f64 {
+    let (mut a, mut b) = (lo, hi);
+    let (mut fa, mut fb) = (f(a), f(b));
+    if fa == 0.0 {
+        return a;
+    }
+    if fb == 0.0 {
+        return b;
+    }
+    // The side kept twice in a row has its value halved (Illinois), so the bracket closes from both.
+    let mut kept = 0i8;
+    for _ in 0..200 {
+        if (b - a).abs() <= tol {
+            break;
+        }
+        let mut x = b - fb * (b - a) / (fb - fa);
+        if !(x > a.min(b) && x < a.max(b)) {
+            x = 0.5 * (a + b);
+        }
+        let fx = f(x);
+        if fx == 0.0 || x == a || x == b {
+            return x;
+        }
+        if fx.signum() == fb.signum() {
+            b = x;
+            fb = fx;
+            if kept == -1 {
+                fa *= 0.5;
+            }
+            kept = -1;
+        } else {
+            a = x;
+            fa = fx;
+            if kept == 1 {
+                fb *= 0.5;
+            }
+            kept = 1;
+        }
+    }
+    if fa.abs() < fb.abs() { a } else { b }
 }
 
 /// The pin-line radius of a shoe wrapped on a wheel whose running surface has `radius_m`: the shoe's
@@ -505,20 +543,23 @@ pub fn close_loop(
             shoes_range: [n - e_lo / pitch, n - e_hi / pitch],
         }));
     }
-    // The overrun falls as the idler moves out (the path grows): bisect.
-    let (mut a, mut b) = (lo, hi);
-    let mut fa = e_lo;
-    for _ in 0..60 {
-        let m = 0.5 * (a + b);
-        let (fm, _) = err(m)?;
-        if fm.signum() == fa.signum() {
-            a = m;
-            fa = fm;
-        } else {
-            b = m;
-        }
+    // The overrun falls as the idler moves out (the path grows). `err` fails only where `Belt::around`
+    // does, which the two ends above have already ruled out for the circles between them.
+    let mut failed = None;
+    let x = root_in(
+        |x| {
+            err(x).map(|(e, _)| e).unwrap_or_else(|e| {
+                failed = Some(e);
+                0.0
+            })
+        },
+        lo,
+        hi,
+        1e-13,
+    );
+    if let Some(e) = failed {
+        return Err(e);
     }
-    let x = 0.5 * (a + b);
     let (_, belt) = err(x)?;
     Ok(Ok(Closure {
         extension_m: x,
@@ -772,6 +813,26 @@ mod tests {
                 Err(e) => println!("{name}: {e:?}"),
             }
         }
+    }
+
+    #[test]
+    fn the_root_finder_meets_its_tolerance_on_smooth_and_kinked_functions() {
+        // Smooth: the cube root of 2. Kinked (a belt's joins between runs and arcs are C1 at best):
+        // a slope that changes by 100x at 0.3, root at 0.3 + 0.2/100 = 0.302.
+        let r = root_in(|x| x * x * x - 2.0, 0.0, 2.0, 1e-13);
+        assert!((r - 2f64.cbrt()).abs() < 1e-12, "{r}");
+        let kink = |x: f64| {
+            if x < 0.3 {
+                x - 0.5
+            } else {
+                -0.2 + 100.0 * (x - 0.3)
+            }
+        };
+        let r = root_in(kink, 0.0, 1.0, 1e-13);
+        assert!((r - 0.302).abs() < 1e-12, "{r}");
+        // A decreasing function (the loop closure falls as the idler moves out).
+        let r = root_in(|x| 1.0 - x, -3.0, 5.0, 1e-13);
+        assert!((r - 1.0).abs() < 1e-12, "{r}");
     }
 
     #[test]
