@@ -408,7 +408,7 @@ impl Belt {
                 let q = self.at(t);
                 (q[0] - p[0]).hypot(q[1] - p[1]) - c
             };
-            s = root_in(overrun, lo, hi, 1e-12);
+            s = bisection(overrun, |v| v < 0.0, lo, hi);
             p = self.at(s);
             out.push((s, p));
         }
@@ -423,50 +423,82 @@ impl Belt {
     }
 }
 
-/// The root of `f` in `[lo, hi]`, where `f(lo)` and `f(hi)` have opposite signs (or one is zero), to
-/// within `tol` of it: the Illinois variant of regula falsi, which keeps the bracket of bisection but
-/// converges superlinearly on the smooth pieces of a belt (a few evaluations where bisection took
-/// 60; laying out the loops was 90 % of building a tracked world).
-fn root_in(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64, tol: f64) -> f64 {
+/// Bisection of `[lo, hi]` in 60 halvings, keeping the half whose left end `left` accepts (`left`
+/// takes `f`'s value: true on `lo`'s side of the root, false beyond it; `f` monotone). The result is
+/// that of plain bisection, bit for bit, which the loop's layout depends on (a start differing by
+/// 1e-13 m sent the hybrid's 7 m drive-over apart at 40 s), but `f` is evaluated only where the
+/// answer is not already known: a regula falsi first brackets the root to 1e-13 of `hi − lo`, and
+/// every midpoint outside that bracket falls on its known side. Laying out the loops by plain
+/// bisection was 90 % of building a tracked world.
+fn bisection(mut f: impl FnMut(f64) -> f64, left: impl Fn(f64) -> bool, lo: f64, hi: f64) -> f64 {
+    let (p, q) = bracket(&mut f, &left, lo, hi);
+    let (mut a, mut b) = (lo, hi);
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        let is_left = if m <= p {
+            true
+        } else if m >= q {
+            false
+        } else {
+            left(f(m))
+        };
+        if is_left {
+            if m == a {
+                break;
+            }
+            a = m;
+        } else {
+            if m == b {
+                break;
+            }
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// `(p, q)` with `p` on `lo`'s side of the root and `q` beyond it, `q − p` within 1e-13 of
+/// `hi − lo` (Illinois regula falsi); `(lo, hi)` itself when `f` does not change side in it.
+fn bracket(
+    f: &mut impl FnMut(f64) -> f64,
+    left: &impl Fn(f64) -> bool,
+    lo: f64,
+    hi: f64,
+) -> (f64, f64) {
     let (mut a, mut b) = (lo, hi);
     let (mut fa, mut fb) = (f(a), f(b));
-    if fa == 0.0 {
-        return a;
+    if !left(fa) || left(fb) {
+        return (lo, hi);
     }
-    if fb == 0.0 {
-        return b;
-    }
-    // The side kept twice in a row has its value halved (Illinois), so the bracket closes from both.
+    let tol = 1e-13 * (hi - lo);
+    // The end kept twice in a row has its value halved (Illinois), so the bracket closes from both.
     let mut kept = 0i8;
-    for _ in 0..200 {
-        if (b - a).abs() <= tol {
+    for _ in 0..100 {
+        if b - a <= tol {
             break;
         }
         let mut x = b - fb * (b - a) / (fb - fa);
-        if !(x > a.min(b) && x < a.max(b)) {
+        if !(x > a && x < b) {
             x = 0.5 * (a + b);
         }
         let fx = f(x);
-        if fx == 0.0 || x == a || x == b {
-            return x;
-        }
-        if fx.signum() == fb.signum() {
-            b = x;
-            fb = fx;
-            if kept == -1 {
-                fa *= 0.5;
-            }
-            kept = -1;
-        } else {
+        if left(fx) {
             a = x;
             fa = fx;
             if kept == 1 {
                 fb *= 0.5;
             }
             kept = 1;
+        } else {
+            b = x;
+            fb = fx;
+            if kept == -1 {
+                fa *= 0.5;
+            }
+            kept = -1;
         }
     }
-    if fa.abs() < fb.abs() { a } else { b }
+    (a, b)
 }
 
 /// The pin-line radius of a shoe wrapped on a wheel whose running surface has `radius_m`: the shoe's
@@ -546,16 +578,16 @@ pub fn close_loop(
     // The overrun falls as the idler moves out (the path grows). `err` fails only where `Belt::around`
     // does, which the two ends above have already ruled out for the circles between them.
     let mut failed = None;
-    let x = root_in(
+    let x = bisection(
         |x| {
             err(x).map(|(e, _)| e).unwrap_or_else(|e| {
                 failed = Some(e);
                 0.0
             })
         },
+        |v| v.signum() == e_lo.signum(),
         lo,
         hi,
-        1e-13,
     );
     if let Some(e) = failed {
         return Err(e);
@@ -815,24 +847,48 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_root_finder_meets_its_tolerance_on_smooth_and_kinked_functions() {
-        // Smooth: the cube root of 2. Kinked (a belt's joins between runs and arcs are C1 at best):
-        // a slope that changes by 100x at 0.3, root at 0.3 + 0.2/100 = 0.302.
-        let r = root_in(|x| x * x * x - 2.0, 0.0, 2.0, 1e-13);
-        assert!((r - 2f64.cbrt()).abs() < 1e-12, "{r}");
-        let kink = |x: f64| {
-            if x < 0.3 {
-                x - 0.5
+    /// Plain bisection, as `place` and `close_loop` did it before `bisection`.
+    fn plain(f: impl Fn(f64) -> f64, left: impl Fn(f64) -> bool, lo: f64, hi: f64) -> f64 {
+        let (mut a, mut b) = (lo, hi);
+        for _ in 0..60 {
+            let m = 0.5 * (a + b);
+            if left(f(m)) {
+                a = m;
             } else {
-                -0.2 + 100.0 * (x - 0.3)
+                b = m;
             }
-        };
-        let r = root_in(kink, 0.0, 1.0, 1e-13);
-        assert!((r - 0.302).abs() < 1e-12, "{r}");
-        // A decreasing function (the loop closure falls as the idler moves out).
-        let r = root_in(|x| 1.0 - x, -3.0, 5.0, 1e-13);
-        assert!((r - 1.0).abs() < 1e-12, "{r}");
+        }
+        0.5 * (a + b)
+    }
+
+    #[test]
+    fn the_fast_bisection_gives_plain_bisections_result_bit_for_bit() {
+        // Smooth, kinked (a belt's joins between runs and arcs are C1 at best), decreasing (the
+        // loop closure falls as the idler moves out), and roots near the ends and far from zero.
+        let cases: Vec<(Box<dyn Fn(f64) -> f64>, f64, f64)> = vec![
+            (Box::new(|x| x * x * x - 2.0), 0.0, 2.0),
+            (
+                Box::new(|x| {
+                    if x < 0.3 {
+                        x - 0.5
+                    } else {
+                        -0.2 + 100.0 * (x - 0.3)
+                    }
+                }),
+                0.0,
+                1.0,
+            ),
+            (Box::new(|x| 1.0 - x), -3.0, 5.0),
+            (Box::new(|x| (x - 14.123_456_789).sin()), 14.0, 14.2),
+            (Box::new(|x| x - 1e-9), 0.0, 0.1),
+        ];
+        for (k, (f, lo, hi)) in cases.iter().enumerate() {
+            let f0 = f(*lo);
+            let left = |v: f64| v.signum() == f0.signum();
+            let fast = bisection(f, left, *lo, *hi);
+            let slow = plain(f, left, *lo, *hi);
+            assert_eq!(fast.to_bits(), slow.to_bits(), "case {k}: {fast} vs {slow}");
+        }
     }
 
     #[test]
