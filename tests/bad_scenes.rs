@@ -146,3 +146,18 @@ fn syntax_error_has_a_line() {
         &["syntax.toml:", "(syntax)"],
     );
 }
+
+#[test]
+fn a_contact_prediction_distance_must_be_positive() {
+    assert_error(
+        "prediction",
+        &replaced(
+            "contact_prediction_distance_m = 0.005",
+            "contact_prediction_distance_m = 0.0",
+        ),
+        &[
+            "track.solver.contact_prediction_distance_m",
+            "must be positive",
+        ],
+    );
+}

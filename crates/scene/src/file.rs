@@ -245,6 +245,7 @@ pub struct TrackSolverFile {
     pub substeps: Option<u32>,
     pub internal_pgs_iterations: Option<u32>,
     pub contact_damping_ratio: Option<f64>,
+    pub contact_prediction_distance_m: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -362,6 +363,7 @@ pub struct SolverFile {
     pub warmstart_joints: Option<bool>,
     pub contact_natural_frequency_hz: Option<f64>,
     pub contact_damping_ratio: Option<f64>,
+    pub contact_prediction_distance_m: Option<f64>,
     pub threads: Option<u32>,
 }
 

@@ -342,6 +342,9 @@ pub struct TrackSolver {
     /// the shoes and connectors; the ground keeps `[solver]`'s). `None`: the simulator's default
     /// (1.0; docs/track.md, "Settling").
     pub contact_damping_ratio: Option<f64>,
+    /// Contact prediction distance on rigid ground, m (`[solver]`'s when `None`; over soil patches
+    /// the simulator keeps `[solver]`'s).
+    pub contact_prediction_distance_m: Option<f64>,
 }
 
 impl Track {
@@ -503,6 +506,9 @@ pub struct SolverSettings {
     pub contact_natural_frequency_hz: f64,
     /// Contact damping ratio.
     pub contact_damping_ratio: f64,
+    /// Distance within which two shapes get a contact constraint before they touch, m (rapier's
+    /// prediction distance; its default is 0.02 m).
+    pub contact_prediction_distance_m: f64,
     /// Worker threads.
     pub threads: u32,
 }

@@ -785,6 +785,12 @@ impl Resolver<'_> {
                         .contact_damping_ratio
                         .map(|v| self.non_negative(&format!("{k}.solver.contact_damping_ratio"), v))
                         .transpose()?,
+                    contact_prediction_distance_m: ts
+                        .contact_prediction_distance_m
+                        .map(|v| {
+                            self.positive(&format!("{k}.solver.contact_prediction_distance_m"), v)
+                        })
+                        .transpose()?,
                 },
             },
             instrumented_pad: t
@@ -961,6 +967,11 @@ impl Resolver<'_> {
                 .map(|v| self.positive("solver.contact_damping_ratio", v))
                 .transpose()?
                 .unwrap_or(d.contact_damping_ratio),
+            contact_prediction_distance_m: s
+                .contact_prediction_distance_m
+                .map(|v| self.positive("solver.contact_prediction_distance_m", v))
+                .transpose()?
+                .unwrap_or(d.contact_prediction_distance_m),
             threads: match s.threads {
                 Some(0) => return Err(self.err("solver.threads", "must be at least 1")),
                 Some(n) => n,
@@ -1132,6 +1143,9 @@ impl Default for SolverSettings {
             warmstart_joints: true,
             contact_natural_frequency_hz: 480.0,
             contact_damping_ratio: 10.0,
+            // Rapier's. The paper vehicle's track settles at 5 mm for a third less per step, but the
+            // hybrid's drive-over diverged at 36 s with 5 mm (docs/simulation.md, "Speed").
+            contact_prediction_distance_m: 0.02,
             threads: 1,
         }
     }

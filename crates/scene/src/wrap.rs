@@ -865,7 +865,8 @@ mod tests {
     fn the_fast_bisection_gives_plain_bisections_result_bit_for_bit() {
         // Smooth, kinked (a belt's joins between runs and arcs are C1 at best), decreasing (the
         // loop closure falls as the idler moves out), and roots near the ends and far from zero.
-        let cases: Vec<(Box<dyn Fn(f64) -> f64>, f64, f64)> = vec![
+        type Case = (Box<dyn Fn(f64) -> f64>, f64, f64);
+        let cases: Vec<Case> = vec![
             (Box::new(|x| x * x * x - 2.0), 0.0, 2.0),
             (
                 Box::new(|x| {

@@ -352,6 +352,14 @@ impl Simulation {
             if let Some(t) = &scene.track {
                 s.dt_s = t.solver.dt_s.unwrap_or(s.dt_s);
                 s.substeps = t.solver.substeps.unwrap_or(s.substeps);
+                // On rigid ground only: over soil the shoes flick at up to 1 m/s while settling, and
+                // at 5 mm the paper vehicle did not settle on dry sand in 10 s (docs/simulation.md).
+                if scene.terrain.soil_patches.is_empty() {
+                    s.contact_prediction_distance_m = t
+                        .solver
+                        .contact_prediction_distance_m
+                        .unwrap_or(s.contact_prediction_distance_m);
+                }
                 s.internal_pgs_iterations = t
                     .solver
                     .internal_pgs_iterations
@@ -382,6 +390,8 @@ impl Simulation {
                 );
             }
             p.friction_model = FrictionModel::Simplified;
+            // `length_unit` is 1 (metres), so the normalised distance is in metres.
+            p.normalized_prediction_distance = s.contact_prediction_distance_m;
         }
         world
             .configure_thread_pool(threads as usize)
