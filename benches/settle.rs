@@ -1,6 +1,5 @@
-//! Wall time to settle each reference scene without its track, from its own start pose (a drop),
-//! and the paper vehicle with both tracks (from the analytic pose with the loop wrapped, the
-//! simulation's default with a track): build the world, step until settled.
+//! Wall time to settle each reference scene without its track, and the paper vehicle with both
+//! tracks, each from its own start pose (a drop): build the world, step until settled.
 //! `cargo bench --bench settle`.
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -46,7 +46,13 @@ fn step_cost(c: &mut Criterion) {
     group.sample_size(20);
     let mut bare = paper();
     bare.track = None;
-    let tracked = paper();
+    // Over soil the track keeps `[solver]`'s contact prediction distance (rapier's 20 mm, not the
+    // paper scene's 5 mm on rigid ground): compare the soil against rigid ground at the same one,
+    // so that the ratio is the soil's own cost.
+    let mut tracked = paper();
+    if let Some(t) = &mut tracked.track {
+        t.solver.contact_prediction_distance_m = None;
+    }
     for (label, scene) in [
         ("bare_rigid", bare.clone()),
         ("bare_soil", on_soil(bare)),

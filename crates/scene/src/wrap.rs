@@ -428,10 +428,15 @@ impl Belt {
 /// that of plain bisection, bit for bit, which the loop's layout depends on (a start differing by
 /// 1e-13 m sent the hybrid's 7 m drive-over apart at 40 s), but `f` is evaluated only where the
 /// answer is not already known: a regula falsi first brackets the root to 1e-13 of `hi − lo`, and
-/// every midpoint outside that bracket falls on its known side. Laying out the loops by plain
+/// every midpoint more than 1e-11 of `hi − lo` outside that bracket falls on its known side. Laying out the loops by plain
 /// bisection was 90 % of building a tracked world.
 fn bisection(mut f: impl FnMut(f64) -> f64, left: impl Fn(f64) -> bool, lo: f64, hi: f64) -> f64 {
+    // `f` is monotone only down to its rounding: the loop's overrun, summed over 160 chained pin
+    // positions, flips sign within ~1e-14 m of its root. Midpoints that close to the root are
+    // evaluated, as plain bisection evaluated them.
     let (p, q) = bracket(&mut f, &left, lo, hi);
+    let margin = 1e-11 * (hi - lo);
+    let (p, q) = (p - margin, q + margin);
     let (mut a, mut b) = (lo, hi);
     for _ in 0..60 {
         let m = 0.5 * (a + b);
@@ -859,6 +864,90 @@ mod tests {
             }
         }
         0.5 * (a + b)
+    }
+
+    #[test]
+    fn the_reference_loops_pins_are_plain_bisections_bit_for_bit() {
+        for name in [
+            "paper-7wheel-torsion",
+            "heavy-6wheel-hybrid",
+            "m113-double-pin",
+        ] {
+            let path = format!("{}/../../scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+            let scene = crate::load(&path).unwrap();
+            let track = scene.track.unwrap();
+            let c = design_closure(&track, &scene.vehicle)
+                .unwrap()
+                .unwrap()
+                .unwrap();
+            let chords = [track.shoe_pin_spacing_m, track.connector_pin_spacing_m];
+            let n = 2 * track.shoes_per_side as usize;
+            let fast = c.belt.place(&chords, n);
+            // `place` as it was, with plain bisection.
+            let (mut s, mut p) = (0.0, c.belt.at(0.0));
+            for (k, (sf, pf)) in fast.iter().enumerate().skip(1) {
+                let ch = chords[(k - 1) % 2];
+                let dist = |t: f64| {
+                    let q = c.belt.at(t);
+                    (q[0] - p[0]).hypot(q[1] - p[1]) - ch
+                };
+                s = plain(dist, |v| v < 0.0, s + ch * (1.0 - 1e-12), s + 2.0 * ch);
+                p = c.belt.at(s);
+                assert_eq!(
+                    (sf.to_bits(), pf[0].to_bits(), pf[1].to_bits()),
+                    (s.to_bits(), p[0].to_bits(), p[1].to_bits()),
+                    "{name}: pin {k}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn closures_off_the_design_pose_are_plain_bisections_bit_for_bit() {
+        let path = format!(
+            "{}/../../scenes/heavy-6wheel-hybrid.toml",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let scene = crate::load(&path).unwrap();
+        let track = scene.track.unwrap();
+        let stations: Vec<_> = scene.vehicle.side(crate::Side::Left).cloned().collect();
+        let chords = [track.shoe_pin_spacing_m, track.connector_pin_spacing_m];
+        let n = 2 * track.shoes_per_side as usize;
+        let sag = Sag::of(&track);
+        let half = 0.5 * track.tensioner.travel_m;
+        let mut bad = Vec::new();
+        // Start poses about the design's: every arm angle its own, in steps of 1e-4 rad.
+        for k in 0..30 {
+            let betas: Vec<f64> = (0..stations.len())
+                .map(|i| 0.35 + 1e-4 * ((k * (i + 3)) % 17) as f64)
+                .collect();
+            let err = |x: f64| {
+                let cs = circles(&track, &stations, &betas, x);
+                let mut belt = Belt::around(&cs).unwrap();
+                if let Some(sag) = &sag {
+                    belt = belt.sagged(&cs, sag);
+                }
+                belt.closure_m(&chords, n)
+            };
+            let e_lo = err(-half);
+            let slow = plain(err, |v| v.signum() == e_lo.signum(), -half, half);
+            let fast = close_loop(
+                |x| circles(&track, &stations, &betas, x),
+                track.shoes_per_side,
+                chords[0],
+                chords[1],
+                -half,
+                half,
+                sag.as_ref(),
+            )
+            .unwrap()
+            .unwrap()
+            .extension_m;
+            if fast.to_bits() != slow.to_bits() {
+                bad.push((k, fast, slow));
+            }
+        }
+        assert!(bad.is_empty(), "{bad:?}");
     }
 
     #[test]
