@@ -424,12 +424,12 @@ impl Belt {
 }
 
 /// Bisection of `[lo, hi]` in 60 halvings, keeping the half whose left end `left` accepts (`left`
-/// takes `f`'s value: true on `lo`'s side of the root, false beyond it; `f` monotone). The result is
-/// that of plain bisection, bit for bit, which the loop's layout depends on (a start differing by
-/// 1e-13 m sent the hybrid's 7 m drive-over apart at 40 s), but `f` is evaluated only where the
+/// takes `f`'s value: true on `lo`'s side of the root, false beyond it; `f` monotone). The result
+/// is that of plain bisection, bit for bit, which the loop's layout depends on (a start differing
+/// by 1e-13 m sent the hybrid's 7 m drive-over apart at 40 s), but `f` is evaluated only where the
 /// answer is not already known: a regula falsi first brackets the root to 1e-13 of `hi − lo`, and
-/// every midpoint more than 1e-11 of `hi − lo` outside that bracket falls on its known side. Laying out the loops by plain
-/// bisection was 90 % of building a tracked world.
+/// every midpoint more than 1e-11 of `hi − lo` outside that bracket falls on its known side.
+/// Laying out the loops by plain bisection was 90 % of building a tracked world.
 fn bisection(mut f: impl FnMut(f64) -> f64, left: impl Fn(f64) -> bool, lo: f64, hi: f64) -> f64 {
     // `f` is monotone only down to its rounding: the loop's overrun, summed over 160 chained pin
     // positions, flips sign within ~1e-14 m of its root. Midpoints that close to the root are
@@ -580,8 +580,8 @@ pub fn close_loop(
             shoes_range: [n - e_lo / pitch, n - e_hi / pitch],
         }));
     }
-    // The overrun falls as the idler moves out (the path grows). `err` fails only where `Belt::around`
-    // does, which the two ends above have already ruled out for the circles between them.
+    // The overrun falls as the idler moves out (the path grows). A failure of `err` at any point
+    // evaluated is returned, as the plain bisection's `?` returned it.
     let mut failed = None;
     let x = bisection(
         |x| {
