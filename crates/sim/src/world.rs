@@ -609,6 +609,7 @@ impl Simulation {
         let mut weight_kg = v.mass_kg();
         if let Some(t) = &scene.track {
             let mut names = Vec::new();
+            let mut layouts = crate::track::layout::LayoutCache::default();
             for side in [Side::Left, Side::Right] {
                 let idx: Vec<usize> = (0..v.stations.len())
                     .filter(|&i| v.stations[i].side == side)
@@ -626,6 +627,7 @@ impl Simulation {
                     &aids,
                     ground_collider,
                     &mut names,
+                    &mut layouts,
                 )?);
                 weight_kg += t.loop_mass_kg() + t.running_gear_mass_kg();
             }

@@ -8,6 +8,7 @@ use tracksim_scene::{Station, Track};
 use crate::SimError;
 
 /// One side's loop at the start.
+#[derive(Clone)]
 pub(crate) struct Layout {
     /// `2·shoes + 1` pin points in hull (x, z); body `j` (shoe `j/2` for even `j`, connector for
     /// odd) runs from pin point `j` to `j + 1`; the last point closes on the first.
@@ -27,8 +28,32 @@ impl Layout {
     }
 }
 
-/// Wrap one side. `stations` are that side's, from the front, with their start arm angles.
+/// Layouts already wrapped, by the circles they wrap at the nominal tensioner position (which,
+/// with the track, fix the closure): the two sides of a symmetric vehicle wrap the same circles, and
+/// the right side takes the left's layout instead of a second closure (half of a tracked world's
+/// build time).
+#[derive(Default)]
+pub(crate) struct LayoutCache(Vec<(Vec<wrap::Circle>, Layout)>);
+
+/// Wrap one side, or take the layout of a side already wrapped round the same circles. `stations`
+/// are that side's, from the front, with their start arm angles.
 pub(crate) fn wrap_side(
+    cache: &mut LayoutCache,
+    track: &Track,
+    stations: &[Station],
+    betas: &[f64],
+    side: &str,
+) -> Result<Layout, SimError> {
+    let key = wrap::circles(track, stations, betas, 0.0);
+    if let Some((_, lay)) = cache.0.iter().find(|(k, _)| *k == key) {
+        return Ok(lay.clone());
+    }
+    let lay = wrap_uncached(track, stations, betas, side)?;
+    cache.0.push((key, lay.clone()));
+    Ok(lay)
+}
+
+fn wrap_uncached(
     track: &Track,
     stations: &[Station],
     betas: &[f64],

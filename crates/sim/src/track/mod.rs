@@ -148,6 +148,7 @@ pub(crate) fn build_side(
     aids: &crate::SettlingAids,
     ground: ColliderHandle,
     names: &mut Vec<NamedBody>,
+    layouts: &mut layout::LayoutCache,
 ) -> Result<TrackSide, crate::SimError> {
     use crate::{BodyKind, BodyShape};
     use nalgebra::Vector3;
@@ -173,7 +174,7 @@ pub(crate) fn build_side(
             )));
         }
     }
-    let layout = layout::wrap_side(track, stations, betas, side.name())?;
+    let layout = layout::wrap_side(layouts, track, stations, betas, side.name())?;
     let to_world = |c: [f64; 2], angle: f64| -> Pose {
         let local = Pose::from_parts(Vector::new(c[0], y, c[1]), shoe::plane_rotation(angle));
         *hull_pose * local
@@ -360,13 +361,14 @@ pub(crate) fn offground_masses(
 ) -> Result<Vec<(f64, nalgebra::Vector3<f64>)>, crate::SimError> {
     use nalgebra::Vector3;
     let mut out = Vec::new();
+    let mut layouts = layout::LayoutCache::default();
     for (side, y) in [(Side::Left, t.centre_y_m), (Side::Right, -t.centre_y_m)] {
         let idx: Vec<usize> = (0..v.stations.len())
             .filter(|&i| v.stations[i].side == side)
             .collect();
         let sts: Vec<_> = idx.iter().map(|&i| v.stations[i].clone()).collect();
         let bs: Vec<f64> = idx.iter().map(|&i| betas[i]).collect();
-        let lay = layout::wrap_side(t, &sts, &bs, side.name())?;
+        let lay = layout::wrap_side(&mut layouts, t, &sts, &bs, side.name())?;
         for j in 0..2 * t.shoes_per_side as usize {
             let (c, _) = lay.body(j);
             let p = Vector3::new(c[0], y, c[1]);
