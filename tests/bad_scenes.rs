@@ -161,3 +161,12 @@ fn a_contact_prediction_distance_must_be_positive() {
         ],
     );
 }
+
+#[test]
+fn a_track_drop_height_must_not_be_negative() {
+    assert_error(
+        "track_drop",
+        &replaced("drop_height_m = 0.045", "drop_height_m = -0.01"),
+        &["track.settle.drop_height_m", "negative"],
+    );
+}

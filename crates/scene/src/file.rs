@@ -234,6 +234,8 @@ pub struct TrackFile {
     pub return_rollers: Vec<TrackWheelFile>,
     /// Solver settings that replace `[solver]`'s when the track is simulated.
     pub solver: Option<TrackSolverFile>,
+    /// Settle settings that replace `[settle]`'s when the track is simulated.
+    pub settle: Option<TrackSettleFile>,
     /// The instrumented pad (docs/instrumented-pad.md).
     pub instrumented_pad: Option<InstrumentedPadFile>,
 }
@@ -246,6 +248,12 @@ pub struct TrackSolverFile {
     pub internal_pgs_iterations: Option<u32>,
     pub contact_damping_ratio: Option<f64>,
     pub contact_prediction_distance_m: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSettleFile {
+    pub drop_height_m: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -325,6 +325,8 @@ pub struct Track {
     pub return_rollers: Vec<Roller>,
     /// Solver settings for the run with the track (each `None` keeps `[solver]`'s).
     pub solver: TrackSolver,
+    /// Settle settings for the run with the track (each `None` keeps `[settle]`'s).
+    pub settle: TrackSettle,
     /// The instrumented pad, when the scene has one.
     pub instrumented_pad: Option<InstrumentedPad>,
 }
@@ -345,6 +347,14 @@ pub struct TrackSolver {
     /// Contact prediction distance on rigid ground, m (`[solver]`'s when `None`; over soil patches
     /// the simulator keeps `[solver]`'s).
     pub contact_prediction_distance_m: Option<f64>,
+}
+
+/// Settle settings that replace the scene's when the track is simulated.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackSettle {
+    /// Drop height for [`InitialPose::Drop`], m: the hull starts level this far above the design
+    /// clearance, with every road wheel touching the track.
+    pub drop_height_m: Option<f64>,
 }
 
 impl Track {

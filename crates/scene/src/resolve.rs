@@ -793,6 +793,14 @@ impl Resolver<'_> {
                         .transpose()?,
                 },
             },
+            settle: TrackSettle {
+                drop_height_m: t
+                    .settle
+                    .as_ref()
+                    .and_then(|s| s.drop_height_m)
+                    .map(|v| self.non_negative(&format!("{k}.settle.drop_height_m"), v))
+                    .transpose()?,
+            },
             instrumented_pad: t
                 .instrumented_pad
                 .as_ref()

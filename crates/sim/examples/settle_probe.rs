@@ -1,6 +1,7 @@
 //! Diagnostic: settle a scene (with its track) with settling aids and solver steps overridden
 //! from the environment, and print the outcome. `HULLD` hull damping 1/s, `TRACKD` shoe damping
-//! 1/s, `ARMZ` arm damping ratio, `THREADS`, `HOLD` seconds parked after settling.
+//! 1/s, `HULLDL`/`HULLDA` the hull's linear or angular damping alone, `ARMZ` arm damping ratio,
+//! `THREADS`, `HOLD` seconds parked after settling.
 //! `cargo run --release -p tracksim-sim --example settle_probe -- scenes/paper-7wheel-torsion.toml`
 
 use std::time::Instant;
@@ -29,6 +30,12 @@ fn main() {
     if let Some(v) = env("TRACKD") {
         opts.aids.track_linear_damping_per_s = v;
         opts.aids.track_angular_damping_per_s = v;
+    }
+    if let Some(v) = env("HULLDL") {
+        opts.aids.hull_linear_damping_per_s = v;
+    }
+    if let Some(v) = env("HULLDA") {
+        opts.aids.hull_angular_damping_per_s = v;
     }
     if let Some(v) = env("ARMZ") {
         opts.aids.arm_damping_ratio = v;

@@ -333,13 +333,15 @@ impl Simulation {
                 (statics.clone(), pose, betas)
             }
             Some(t) => {
+                let mut settle = scene.settle;
+                settle.drop_height_m = t.settle.drop_height_m.unwrap_or(settle.drop_height_m);
                 let aug0 = crate::track::augmented_vehicle(v, t, &[]);
                 let eq0 = tracksim_statics::solve(&aug0);
-                let (pose0, betas0) = start_pose(&aug0, &scene.settle, initial_pose, &eq0)?;
+                let (pose0, betas0) = start_pose(&aug0, &settle, initial_pose, &eq0)?;
                 let off = crate::track::offground_masses(t, v, &pose0, &betas0)?;
                 let aug = crate::track::augmented_vehicle(v, t, &off);
                 let eq = tracksim_statics::solve(&aug);
-                let (pose, betas) = start_pose(&aug, &scene.settle, initial_pose, &eq)?;
+                let (pose, betas) = start_pose(&aug, &settle, initial_pose, &eq)?;
                 (eq, pose, betas)
             }
         };

@@ -232,6 +232,35 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
     assert!((t.tensioner_force_n.left - 30e3).abs() < 1e6 * 0.02);
 }
 
+/// From the scene's own start, the one `tracksim bench` and `tracksim run --track` take: the drop
+/// of `[track.settle]` (45 mm above the design clearance). Measured (release): 323 steps (1.35 s
+/// simulated), pins 0.41 mm, penetration 0.74 mm, top strand −2.0 % (left) from the idler's balance;
+/// from `[settle]`'s 20 mm it took 416 steps and the top strand was −2.1 % off, outside the 2 %.
+#[test]
+fn paper_vehicle_from_its_drop_meets_the_track_criteria() {
+    let mut scene = tracksim_scene::load(path("paper-7wheel-torsion")).unwrap();
+    scene.settle.max_time_s = 3.0;
+    assert_eq!(
+        scene.track.as_ref().unwrap().settle.drop_height_m,
+        Some(0.045)
+    );
+    let mut sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
+    let r = sim.settle(|_, _| {}).unwrap();
+    let t = r.track.as_ref().expect("track report");
+    println!(
+        "from the drop: settled {} at {:.3} s ({} steps); gap {:.3} mm; pen {:.3} mm; top strand {:+.2} % / {:+.2} % from the balance",
+        r.settled,
+        r.settle_sim_s,
+        r.steps,
+        1e3 * t.max_pin_gap_m,
+        1e3 * t.max_penetration_m,
+        100.0 * (t.idler_top_strand_tension_n.left / t.idler_balance_tension_n.left - 1.0),
+        100.0 * (t.idler_top_strand_tension_n.right / t.idler_balance_tension_n.right - 1.0),
+    );
+    assert_eq!(r.initial_pose, "drop");
+    assert_track_criteria(&r);
+}
+
 /// Settled (measured: at 1.84 s simulated (2.31 s before the top run started hanging), hull
 /// < 1e-4 m/s, shoes and connectors < 1e-2 m/s over the window) and parked 5 s more: hull 0.03 mm, shoes ≤ 0.2 mm (docs/track.md, "Settling"). Before
 /// the track contacts' damping ratio went from 10 to 1 and the shoe damping from 5 to 20 1/s it did
