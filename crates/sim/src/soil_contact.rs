@@ -349,7 +349,7 @@ impl SoilContact {
                     let a = p.rotation * rapier3d_f64::math::Vector::Y;
                     WorldShape::Cyl(Cylinder {
                         center: Point3::new(t.x, t.y, t.z),
-                        axis: Vector3::new(a.x, a.y, a.z),
+                        axis: Vector3::new(a.x, a.y, a.z).normalize(),
                         radius_m,
                         half_width_m,
                     })

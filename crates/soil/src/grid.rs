@@ -204,12 +204,16 @@ pub struct SoilGrid {
     hit_pen: Vec<f64>,
     label: Vec<u32>,
     hits: Vec<u32>,
+    /// `(ix, iy)` of each of `hits`, so that no step divides a node index by the row length.
+    hit_cells: Vec<(u32, u32)>,
     prev_hits: Vec<u32>,
-    queue: Vec<u32>,
+    /// Breadth-first queue of the patch search: node and its `(ix, iy)`.
+    queue: Vec<(u32, u32, u32)>,
     hull: Vec<(f64, f64)>,
     patches: Vec<ContactPatch>,
     contacts: Vec<NodeContact>,
-    contacts_sorted: Vec<NodeContact>,
+    /// The step's hits (indices into `hits`) grouped by body.
+    hits_by_body: Vec<u32>,
     bodies: Vec<BodyForce>,
     steps: u64,
 }
@@ -299,12 +303,13 @@ impl SoilGrid {
             hit_pen: vec![0.0; n],
             label: vec![NONE; n],
             hits: Vec::new(),
+            hit_cells: Vec::new(),
             prev_hits: Vec::new(),
             queue: Vec::new(),
             hull: Vec::new(),
             patches: Vec::new(),
             contacts: Vec::new(),
-            contacts_sorted: Vec::new(),
+            hits_by_body: Vec::new(),
             bodies: Vec::new(),
             steps: 0,
         })
@@ -489,16 +494,10 @@ impl SoilGrid {
     /// Nodes no longer loaded spring back to their rut and start their next contact with `j = 0`.
     pub fn step(&mut self, dt: f64, bodies: &[BodyQuery<'_>]) -> &[BodyForce] {
         self.steps += 1;
-        // Previous step's loads are gone.
-        for &i in &self.prev_hits {
-            let n = &mut self.nodes[i as usize];
-            n.pressure_pa = 0.0;
-            n.shear_stress_pa = 0.0;
-            n.in_contact = false;
-        }
 
         // 1. Which body loads which node.
         self.hits.clear();
+        self.hit_cells.clear();
         let surface = self.options.surface_z_m;
         for (bi, q) in bodies.iter().enumerate() {
             let Some((ix0, ix1, iy0, iy1)) = self.index_range(&q.shape.xy_bounds_below(surface))
@@ -519,6 +518,7 @@ impl SoilGrid {
                     }
                     if self.hit_body[i] == NONE {
                         self.hits.push(i as u32);
+                        self.hit_cells.push((ix as u32, iy as u32));
                         self.hit_body[i] = bi as u32;
                         self.hit_pen[i] = pen;
                     } else if pen > self.hit_pen[i] {
@@ -532,15 +532,35 @@ impl SoilGrid {
         // 2. Contact patches and their Bekker widths.
         self.find_patches();
 
-        // 3. Pressures, shear, forces.
+        // 3. Pressures, shear, forces, body by body (the hits in a stable counting sort by body,
+        // so that each body's sums run in the order its nodes were found and its contacts come
+        // out together without a second copy of them).
         self.bodies.clear();
         self.bodies.resize(bodies.len(), BodyForce::default());
+        for &hi in &self.hits {
+            self.bodies[self.hit_body[hi as usize] as usize].node_count += 1;
+        }
+        let mut next = Vec::with_capacity(self.bodies.len());
+        let mut start = 0;
+        for bf in &mut self.bodies {
+            next.push(start);
+            bf.contacts = start..start + bf.node_count;
+            start += bf.node_count;
+        }
+        self.hits_by_body.clear();
+        self.hits_by_body.resize(self.hits.len(), 0);
+        for (k, &hi) in self.hits.iter().enumerate() {
+            let bi = self.hit_body[hi as usize] as usize;
+            self.hits_by_body[next[bi]] = k as u32;
+            next[bi] += 1;
+        }
         self.contacts.clear();
         let s = &self.soil;
         let ke = s.unloading_stiffness_pa_per_m;
         let cell = self.dx * self.dy;
-        for &hi in &self.hits {
-            let i = hi as usize;
+        for &k in &self.hits_by_body {
+            let i = self.hits[k as usize] as usize;
+            let (ix, iy) = self.hit_cells[k as usize];
             let bi = self.hit_body[i] as usize;
             let z = self.hit_pen[i];
             let b = self.patches[self.label[i] as usize].bekker_width_m;
@@ -559,8 +579,8 @@ impl SoilGrid {
                     ke * (z - n.plastic_sinkage_m)
                 }
             };
-            let x = self.x_min + ((i % self.nx) as f64 + 0.5) * self.dx;
-            let y = self.y_min + ((i / self.nx) as f64 + 0.5) * self.dy;
+            let x = self.x_min + (ix as f64 + 0.5) * self.dx;
+            let y = self.y_min + (iy as f64 + 0.5) * self.dy;
             let point = Point3::new(x, y, surface - z);
             let q = &bodies[bi];
             let v = q.motion.velocity_at(&point);
@@ -583,12 +603,12 @@ impl SoilGrid {
                 ShearRule::Vector { cap_over_k } => {
                     let mut j = Vector2::from(n.shear_displacement_m) + vt * dt;
                     let cap = cap_over_k * s.janosi_k_m;
-                    let len = j.norm();
+                    let mut len = j.norm();
                     if len > cap && cap > 0.0 {
                         j *= cap / len;
+                        len = j.norm();
                     }
                     n.shear_displacement_m = [j.x, j.y];
-                    let len = j.norm();
                     let dir = if len > 0.0 {
                         -j / len
                     } else {
@@ -613,7 +633,6 @@ impl SoilGrid {
             let bf = &mut self.bodies[bi];
             bf.force += force;
             bf.moment += (point - q.motion.point).cross(&force);
-            bf.node_count += 1;
             bf.max_sinkage_m = bf.max_sinkage_m.max(z);
             bf.mean_sinkage_m += z;
             bf.peak_pressure_pa = bf.peak_pressure_pa.max(p);
@@ -628,41 +647,22 @@ impl SoilGrid {
             });
         }
 
-        // Group the node contributions by body (counting sort, stable).
-        let mut start = 0;
         for bf in &mut self.bodies {
             bf.contact_area_m2 = bf.node_count as f64 * cell;
             if bf.node_count > 0 {
                 bf.mean_sinkage_m /= bf.node_count as f64;
             }
-            bf.contacts = start..start + bf.node_count;
-            start += bf.node_count;
         }
-        let mut next: Vec<usize> = self.bodies.iter().map(|b| b.contacts.start).collect();
-        self.contacts_sorted.clear();
-        self.contacts_sorted.resize(
-            self.contacts.len(),
-            NodeContact {
-                body: 0,
-                node: 0,
-                point: Point3::origin(),
-                force: Vector3::zeros(),
-                sinkage_m: 0.0,
-                pressure_pa: 0.0,
-                shear_stress_pa: 0.0,
-            },
-        );
-        for c in &self.contacts {
-            self.contacts_sorted[next[c.body]] = *c;
-            next[c.body] += 1;
-        }
-        std::mem::swap(&mut self.contacts, &mut self.contacts_sorted);
 
-        // 4. Nodes released this step spring back to their rut and forget their shear.
+        // 4. Nodes released this step carry no load, spring back to their rut and forget their
+        // shear (the nodes loaded again had their pressure and shear set above).
         for &i in &self.prev_hits {
             let i = i as usize;
             if self.hit_body[i] == NONE {
                 let n = &mut self.nodes[i];
+                n.pressure_pa = 0.0;
+                n.shear_stress_pa = 0.0;
+                n.in_contact = false;
                 n.sinkage_m = n.plastic_sinkage_m;
                 n.shear_displacement_m = [0.0, 0.0];
             }
@@ -686,17 +686,18 @@ impl SoilGrid {
             }
             let id = self.patches.len() as u32;
             self.label[seed] = id;
+            let (cx, cy) = self.hit_cells[k];
             self.queue.clear();
-            self.queue.push(seed as u32);
+            self.queue.push((seed as u32, cx, cy));
             self.hull.clear();
             // Moments in cell units about the seed (integer offsets: no cancellation).
-            let (sx0, sy0) = ((seed % nx) as f64, (seed / nx) as f64);
+            let (sx0, sy0) = (cx as f64, cy as f64);
             let (mut c, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
             let mut head = 0;
             while head < self.queue.len() {
-                let i = self.queue[head] as usize;
+                let (i, ix, iy) = self.queue[head];
+                let (i, ix, iy) = (i as usize, ix as usize, iy as usize);
                 head += 1;
-                let (ix, iy) = (i % nx, i / nx);
                 let (u, w) = ((ix as f64 - sx0) * self.dx, (iy as f64 - sy0) * self.dy);
                 c += 1.0;
                 sx += u;
@@ -707,23 +708,23 @@ impl SoilGrid {
                 if matches!(self.options.bekker_width, BekkerWidth::ScmHull) {
                     self.hull.push((u, w));
                 }
-                let mut visit = |j: usize| {
+                let mut visit = |j: usize, jx: usize, jy: usize| {
                     if self.hit_body[j] != NONE && self.label[j] == NONE {
                         self.label[j] = id;
-                        self.queue.push(j as u32);
+                        self.queue.push((j as u32, jx as u32, jy as u32));
                     }
                 };
                 if ix > 0 {
-                    visit(i - 1);
+                    visit(i - 1, ix - 1, iy);
                 }
                 if ix + 1 < nx {
-                    visit(i + 1);
+                    visit(i + 1, ix + 1, iy);
                 }
                 if iy > 0 {
-                    visit(i - nx);
+                    visit(i - nx, ix, iy - 1);
                 }
                 if iy + 1 < ny {
-                    visit(i + nx);
+                    visit(i + nx, ix, iy + 1);
                 }
             }
             let area = c * self.dx * self.dy;

@@ -119,7 +119,8 @@ impl ContactShape for OrientedBox {
 pub struct Cylinder {
     /// Centre, world frame, m.
     pub center: Point3<f64>,
-    /// Unit axis, world frame (a wheel's axle direction).
+    /// Unit axis, world frame (a wheel's axle direction). It must be of unit length: the grid asks
+    /// `bottom_z` at every node under the wheel each step, so the shape does not normalise it there.
     pub axis: Vector3<f64>,
     /// m.
     pub radius_m: f64,
@@ -129,7 +130,7 @@ pub struct Cylinder {
 
 impl ContactShape for Cylinder {
     fn xy_bounds(&self) -> XyBounds {
-        let a = self.axis.normalize();
+        let a = self.axis;
         let ext = |ak: f64| {
             self.half_width_m * ak.abs() + self.radius_m * (1.0 - ak * ak).max(0.0).sqrt()
         };
@@ -146,7 +147,7 @@ impl ContactShape for Cylinder {
     /// whole footprint (a wheel sunk by a third of its radius covers 75 % of its length): the grid
     /// asks `bottom_z` at every node of these bounds.
     fn xy_bounds_below(&self, z_m: f64) -> XyBounds {
-        let a = self.axis.normalize();
+        let a = self.axis;
         let horizontal = (1.0 - a.z * a.z).max(0.0).sqrt();
         if a.z.abs() > 0.1 {
             return self.xy_bounds();
@@ -181,7 +182,7 @@ impl ContactShape for Cylinder {
     }
 
     fn bottom_z(&self, x: f64, y: f64) -> Option<f64> {
-        let a = self.axis.normalize();
+        let a = self.axis;
         // w(t) = w0 + t·ez, s(t) = w·a, radial² = |w|² − s².
         let w0 = Vector3::new(x - self.center.x, y - self.center.y, -self.center.z);
         let s0 = w0.dot(&a);

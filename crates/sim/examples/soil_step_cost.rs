@@ -1,0 +1,57 @@
+//! Instruction count of a physics step on soil against rigid ground (noise-free, unlike wall time
+//! on a shared machine): the paper vehicle of `benches/soil_step.rs`, bare or tracked, stepped 0.5 s
+//! from its analytic start, then `STEPS` steps (default 200) in `measured_steps`, which callgrind
+//! counts alone:
+//! `valgrind --tool=callgrind --toggle-collect='*measured_steps*' target/release/examples/soil_step_cost soil bare`
+//! (`rigid` or `soil`, `bare` or `track`). It also prints the measured steps' wall time per step.
+
+use tracksim_scene::{InitialPose, SoilPatch, soil::named_soil};
+use tracksim_sim::{SimOptions, Simulation};
+
+#[inline(never)]
+fn measured_steps(sim: &mut Simulation, n: usize) {
+    for _ in 0..n {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let ground = args.get(1).map_or("soil", String::as_str);
+    let kind = args.get(2).map_or("bare", String::as_str);
+    let steps: usize = std::env::var("STEPS").map_or(200, |v| v.parse().expect("STEPS"));
+    let mut scene = tracksim_scene::load("scenes/paper-7wheel-torsion.toml").unwrap();
+    match kind {
+        "bare" => scene.track = None,
+        // As the bench: over soil the track keeps [solver]'s prediction distance, so compare at it.
+        _ => {
+            if let Some(t) = &mut scene.track {
+                t.solver.contact_prediction_distance_m = None;
+            }
+        }
+    }
+    if ground == "soil" {
+        scene.terrain.soil_patches = vec![SoilPatch {
+            soil: named_soil("sandy_loam_lll_15").expect("table soil"),
+            x_min_m: -5.0,
+            x_max_m: 5.0,
+            y_min_m: -2.5,
+            y_max_m: 2.5,
+            node_spacing_m: 0.05,
+        }];
+    }
+    let options = SimOptions {
+        initial_pose: Some(InitialPose::Statics),
+        threads: Some(1),
+        ..SimOptions::default()
+    };
+    let mut sim = Simulation::new(&scene, &options).unwrap_or_else(|e| panic!("{e}"));
+    let warm = (0.5 / sim.dt_s()).round() as usize;
+    for _ in 0..warm {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+    }
+    let t0 = std::time::Instant::now();
+    measured_steps(&mut sim, steps);
+    let us = 1e6 * t0.elapsed().as_secs_f64() / steps.max(1) as f64;
+    println!("{ground} {kind}: {steps} steps after {warm}: {us:.1} µs per step");
+}
