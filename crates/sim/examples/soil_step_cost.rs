@@ -53,5 +53,10 @@ fn main() {
     let t0 = std::time::Instant::now();
     measured_steps(&mut sim, steps);
     let us = 1e6 * t0.elapsed().as_secs_f64() / steps.max(1) as f64;
-    println!("{ground} {kind}: {steps} steps after {warm}: {us:.1} µs per step");
+    let reuses: u64 = sim
+        .soil()
+        .map_or(0, |s| s.grids().iter().map(|g| g.patch_reuses()).sum());
+    println!(
+        "{ground} {kind}: {steps} steps after {warm}: {us:.1} µs per step; patches reused in {reuses} steps"
+    );
 }

@@ -214,6 +214,10 @@ pub struct SoilGrid {
     contacts: Vec<NodeContact>,
     /// The step's hits (indices into `hits`) grouped by body.
     hits_by_body: Vec<u32>,
+    /// The patch of each of the last step's hits, in their order.
+    prev_hit_labels: Vec<u32>,
+    /// Steps that took the last step's patches (their hits were the same).
+    patch_reuses: u64,
     bodies: Vec<BodyForce>,
     steps: u64,
 }
@@ -310,6 +314,8 @@ impl SoilGrid {
             patches: Vec::new(),
             contacts: Vec::new(),
             hits_by_body: Vec::new(),
+            prev_hit_labels: Vec::new(),
+            patch_reuses: 0,
             bodies: Vec::new(),
             steps: 0,
         })
@@ -395,6 +401,11 @@ impl SoilGrid {
         self.steps
     }
 
+    /// Steps that took the last step's contact patches, their hit nodes being the same.
+    pub fn patch_reuses(&self) -> u64 {
+        self.patch_reuses
+    }
+
     /// Current sinkage of every node (the depth of the soil surface below the undisturbed level),
     /// row-major, x fastest, m. For a `foxglove.Grid` cell field.
     pub fn sinkage_map(&self) -> Vec<f64> {
@@ -457,6 +468,7 @@ impl SoilGrid {
             .for_each(|n| *n = NodeState::default());
         self.hits.clear();
         self.prev_hits.clear();
+        self.prev_hit_labels.clear();
         self.patches.clear();
         self.contacts.clear();
         self.bodies.clear();
@@ -530,7 +542,16 @@ impl SoilGrid {
         }
 
         // 2. Contact patches and their Bekker widths.
-        self.find_patches();
+        // The same nodes, found in the same order as in the last step, make the same patches:
+        // a vehicle at rest keeps its footprint for many steps.
+        if self.hits == self.prev_hits && !self.prev_hit_labels.is_empty() {
+            for (&i, &l) in self.hits.iter().zip(&self.prev_hit_labels) {
+                self.label[i as usize] = l;
+            }
+            self.patch_reuses += 1;
+        } else {
+            self.find_patches();
+        }
 
         // 3. Pressures, shear, forces, body by body (the hits in a stable counting sort by body,
         // so that each body's sums run in the order its nodes were found and its contacts come
@@ -667,8 +688,10 @@ impl SoilGrid {
                 n.shear_displacement_m = [0.0, 0.0];
             }
         }
+        self.prev_hit_labels.clear();
         for &i in &self.hits {
             self.hit_body[i as usize] = NONE;
+            self.prev_hit_labels.push(self.label[i as usize]);
             self.label[i as usize] = NONE;
         }
         std::mem::swap(&mut self.hits, &mut self.prev_hits);
