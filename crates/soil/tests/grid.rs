@@ -1,7 +1,5 @@
 //! The grid's contact query: geometry of the shapes, bookkeeping of forces and moments, the Bekker
-//! width of a patch, shear bookkeeping, and the cost of a vehicle-sized step.
-
-use std::time::Instant;
+//! width of a patch, shear bookkeeping, and a track's footprint at rest.
 
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use tracksim_scene::soil::named_soil;
@@ -265,9 +263,13 @@ fn shear_displacement_is_kept_during_contact_and_forgotten_after() {
     }
 }
 
+/// Two tracks of 80 shoes (0.635 × 0.184 m, 40 on the ground each side) over 8 × 4 m at 5 cm, at
+/// rest: each ground run is one contact patch, Bekker's pressure at the shoes' 20 mm acts on every
+/// loaded node, and the steps after the first take its patches without searching them again, with
+/// the same forces bit for bit. (The step's cost is `cargo bench --bench soil_step`.)
 #[test]
-fn a_vehicle_sized_step_is_cheap() {
-    // Two tracks of 80 shoes (0.635 × 0.184 m, 40 on the ground each side) over 8 × 4 m at 5 cm.
+fn a_track_footprint_at_rest_keeps_its_patches_and_its_forces() {
+    let soil = named_soil("sandy_loam_lll_15").unwrap();
     let mut grid = SoilGrid::new(&patch("sandy_loam_lll_15", 4.0, 2.0, 0.05)).unwrap();
     let mut shoes = Vec::new();
     for side in [-1.0, 1.0] {
@@ -289,27 +291,38 @@ fn a_vehicle_sized_step_is_cheap() {
             motion: RigidMotion::at_rest(s.center),
         })
         .collect();
-    grid.step(1e-3, &queries);
-    let n = 200;
-    let t = Instant::now();
-    let mut total = 0.0;
-    for _ in 0..n {
-        total += grid
-            .step(1e-3, &queries)
-            .iter()
-            .map(|f| f.force.z)
-            .sum::<f64>();
+    let first = grid.step(1e-3, &queries).to_vec();
+    let patches = grid.patches().to_vec();
+    assert_eq!(patches.len(), 2);
+    assert_eq!(grid.patch_reuses(), 0);
+    for _ in 0..20 {
+        assert_eq!(grid.step(1e-3, &queries), &first[..]);
     }
-    let per_step = t.elapsed().as_secs_f64() / n as f64;
-    let loaded = grid.nodes().iter().filter(|s| s.in_contact).count();
-    println!(
-        "160 shoes, {} nodes, {loaded} loaded: {:.1} µs per step, {:.0} N",
-        grid.nodes().len(),
-        per_step * 1e6,
-        total / n as f64
+    assert_eq!(grid.patch_reuses(), 20);
+    assert_eq!(grid.patches(), &patches[..]);
+    // Every loaded node at 20 mm (elastic reloading returns to the memory's pressure), at the
+    // patch's own Bekker width.
+    let total: f64 = first.iter().map(|f| f.force.z).sum();
+    let area: f64 = patches.iter().map(|p| p.area_m2).sum();
+    let p = closed_form::bekker_pressure_pa(&soil, patches[0].bekker_width_m, 0.02);
+    assert!(
+        (total / (p * area) - 1.0).abs() < 1e-9,
+        "{total} N against {} N",
+        p * area
     );
-    assert_eq!(grid.patches().len(), 2);
-    assert!(per_step < 5e-3, "{per_step} s per step");
+    // A shoe lifted off changes the hit nodes: the patches are searched again, one shoe shorter.
+    shoes[0].center.z = 1.0;
+    let queries: Vec<BodyQuery> = shoes
+        .iter()
+        .map(|s| BodyQuery {
+            shape: s,
+            motion: RigidMotion::at_rest(s.center),
+        })
+        .collect();
+    let f = grid.step(1e-3, &queries)[1].force.z;
+    assert_eq!(grid.patch_reuses(), 20);
+    assert!(grid.patches()[0].area_m2 < patches[0].area_m2 - 0.05);
+    assert!(f > 0.0 && grid.step(1e-3, &queries)[0].force.z == 0.0);
 }
 
 /// A wheel's bounds below the surface (the grid visits only their nodes) hold every point where
