@@ -263,6 +263,16 @@ fn shear_displacement_is_kept_during_contact_and_forgotten_after() {
     }
 }
 
+fn at_rest(shoes: &[OrientedBox]) -> Vec<BodyQuery<'_>> {
+    shoes
+        .iter()
+        .map(|s| BodyQuery {
+            shape: s,
+            motion: RigidMotion::at_rest(s.center),
+        })
+        .collect()
+}
+
 /// Two tracks of 80 shoes (0.635 × 0.184 m, 40 on the ground each side) over 8 × 4 m at 5 cm, at
 /// rest: each ground run is one contact patch, Bekker's pressure at the shoes' 20 mm acts on every
 /// loaded node, and the steps after the first take its patches without searching them again, with
@@ -284,13 +294,7 @@ fn a_track_footprint_at_rest_keeps_its_patches_and_its_forces() {
             });
         }
     }
-    let queries: Vec<BodyQuery> = shoes
-        .iter()
-        .map(|s| BodyQuery {
-            shape: s,
-            motion: RigidMotion::at_rest(s.center),
-        })
-        .collect();
+    let queries = at_rest(&shoes);
     let first = grid.step(1e-3, &queries).to_vec();
     let patches = grid.patches().to_vec();
     assert_eq!(patches.len(), 2);
@@ -312,13 +316,7 @@ fn a_track_footprint_at_rest_keeps_its_patches_and_its_forces() {
     );
     // A shoe lifted off changes the hit nodes: the patches are searched again, one shoe shorter.
     shoes[0].center.z = 1.0;
-    let queries: Vec<BodyQuery> = shoes
-        .iter()
-        .map(|s| BodyQuery {
-            shape: s,
-            motion: RigidMotion::at_rest(s.center),
-        })
-        .collect();
+    let queries = at_rest(&shoes);
     let f = grid.step(1e-3, &queries)[1].force.z;
     assert_eq!(grid.patch_reuses(), 20);
     assert!(grid.patches()[0].area_m2 < patches[0].area_m2 - 0.05);
