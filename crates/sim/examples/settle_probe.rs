@@ -1,7 +1,7 @@
 //! Diagnostic: settle a scene (with its track) with settling aids and solver steps overridden
 //! from the environment, and print the outcome. `HULLD` hull damping 1/s, `TRACKD` shoe damping
 //! 1/s, `HULLDL`/`HULLDA` the hull's linear or angular damping alone, `ARMZ` arm damping ratio,
-//! `THREADS`, `HOLD` seconds parked after settling.
+//! `SOILD` shoe damping over soil 1/s, `THREADS`, `HOLD` seconds parked after settling.
 //! `cargo run --release -p tracksim-sim --example settle_probe -- scenes/paper-7wheel-torsion.toml`
 
 use std::time::Instant;
@@ -37,6 +37,9 @@ fn main() {
     if let Some(v) = env("HULLDA") {
         opts.aids.hull_angular_damping_per_s = v;
     }
+    if let Some(v) = env("SOILD") {
+        opts.aids.track_damping_over_soil_per_s = v;
+    }
     if let Some(v) = env("ARMZ") {
         opts.aids.arm_damping_ratio = v;
     }
@@ -63,6 +66,32 @@ fn main() {
         .map(|s| format!("{:.0}", s.load_n))
         .collect();
     println!("loads {}", loads.join(" "));
+    if let Some(soil) = &r.soil {
+        println!(
+            "soil {}: mean sinkage {:.1} mm, uniform track {:.1} mm, deepest {:.1} mm",
+            soil.name,
+            1e3 * soil.mean_sinkage_m,
+            1e3 * soil.uniform_track_sinkage_m.unwrap_or(f64::NAN),
+            1e3 * soil.max_sinkage_m
+        );
+        // Node by node: the sinkage against Bekker's at the node's own pressure (the track's width
+        // as b): what the soil's memory adds beyond the pressure peaks.
+        for g in sim.soil().map(|s| s.grids()).unwrap_or(&[]) {
+            let so = g.soil();
+            let k = so.k_c / t_width(&scene) + so.k_phi;
+            let (mut z, mut zb, mut n) = (0.0, 0.0, 0.0);
+            for c in g.node_contacts() {
+                z += c.sinkage_m;
+                zb += (c.pressure_pa / k).max(0.0).powf(1.0 / so.n);
+                n += 1.0;
+            }
+            println!(
+                "nodes {n}: mean sinkage {:.1} mm, mean Bekker sinkage of their pressures {:.1} mm",
+                1e3 * z / n,
+                1e3 * zb / n
+            );
+        }
+    }
     // `HOLD=s`: then stay parked that long and report how far things moved.
     if let Some(h) = env("HOLD") {
         let p = sim.hold(h, |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
@@ -85,4 +114,8 @@ fn main() {
             sim.max_track_speed_mps()
         );
     }
+}
+
+fn t_width(scene: &tracksim_scene::Scene) -> f64 {
+    scene.track.as_ref().map_or(0.3, |t| t.width_m)
 }
