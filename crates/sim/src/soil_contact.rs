@@ -788,8 +788,11 @@ pub const SOIL_START_FRACTION: f64 = 0.5;
 /// load; the light wheels then plunge into the soil at speeds that make the explicit dampers (an
 /// orifice damper's `c·v²` above all) blow up. Starting at half the expected sinkage the soil
 /// carries most of the load from the first step; the rest of the sinkage is plastic loading as
-/// usual, so the final rut does not depend on this start (a start deeper than the final sinkage
-/// would leave the soil over-compacted, hence the half).
+/// usual. The start does leave a mark: every node under the shoes is loaded to the start depth at
+/// once, and a lightly loaded shoe keeps it. The paper vehicle on sandy loam (analytic start)
+/// settled with a mean sinkage of 21.7, 21.5, 21.8, 22.9, 26.3 and 27.4 mm from fractions 0, 0.1,
+/// 0.25, 0.5, 0.75 and 0.9 (docs/soil.md); a start deeper than the final sinkage would leave the
+/// soil over-compacted, hence the half.
 pub(crate) fn start_sinkage_m(
     scene: &tracksim_scene::Scene,
     statics: &Result<tracksim_statics::Equilibrium, tracksim_statics::StaticsError>,
