@@ -212,8 +212,9 @@ pub struct SoilGrid {
     hull: Vec<(f64, f64)>,
     patches: Vec<ContactPatch>,
     contacts: Vec<NodeContact>,
-    /// The step's hits (indices into `hits`) grouped by body.
+    /// The step's hits (indices into `hits`) grouped by body, and each body's next slot in it.
     hits_by_body: Vec<u32>,
+    body_next: Vec<usize>,
     /// The patch of each of the last step's hits, in their order.
     prev_hit_labels: Vec<u32>,
     /// Steps that took the last step's patches (their hits were the same).
@@ -314,6 +315,7 @@ impl SoilGrid {
             patches: Vec::new(),
             contacts: Vec::new(),
             hits_by_body: Vec::new(),
+            body_next: Vec::new(),
             prev_hit_labels: Vec::new(),
             patch_reuses: 0,
             bodies: Vec::new(),
@@ -543,8 +545,9 @@ impl SoilGrid {
 
         // 2. Contact patches and their Bekker widths.
         // The same nodes, found in the same order as in the last step, make the same patches:
-        // a vehicle at rest keeps its footprint for many steps.
-        if self.hits == self.prev_hits && !self.prev_hit_labels.is_empty() {
+        // a vehicle at rest keeps its footprint for many steps. (With no hits `find_patches`
+        // clears the patches.)
+        if !self.hits.is_empty() && self.hits == self.prev_hits {
             for (&i, &l) in self.hits.iter().zip(&self.prev_hit_labels) {
                 self.label[i as usize] = l;
             }
@@ -561,19 +564,19 @@ impl SoilGrid {
         for &hi in &self.hits {
             self.bodies[self.hit_body[hi as usize] as usize].node_count += 1;
         }
-        let mut next = Vec::with_capacity(self.bodies.len());
+        self.body_next.clear();
         let mut start = 0;
         for bf in &mut self.bodies {
-            next.push(start);
+            self.body_next.push(start);
             bf.contacts = start..start + bf.node_count;
             start += bf.node_count;
         }
         self.hits_by_body.clear();
         self.hits_by_body.resize(self.hits.len(), 0);
         for (k, &hi) in self.hits.iter().enumerate() {
-            let bi = self.hit_body[hi as usize] as usize;
-            self.hits_by_body[next[bi]] = k as u32;
-            next[bi] += 1;
+            let slot = &mut self.body_next[self.hit_body[hi as usize] as usize];
+            self.hits_by_body[*slot] = k as u32;
+            *slot += 1;
         }
         self.contacts.clear();
         let s = &self.soil;

@@ -148,6 +148,10 @@ impl ContactShape for Cylinder {
     /// asks `bottom_z` at every node of these bounds.
     fn xy_bounds_below(&self, z_m: f64) -> XyBounds {
         let a = self.axis;
+        debug_assert!(
+            (a.norm_squared() - 1.0).abs() < 1e-9,
+            "a cylinder's axis must be a unit vector, got {a:?}"
+        );
         let horizontal = (1.0 - a.z * a.z).max(0.0).sqrt();
         if a.z.abs() > 0.1 {
             return self.xy_bounds();
