@@ -74,22 +74,24 @@ fn main() {
             1e3 * soil.uniform_track_sinkage_m.unwrap_or(f64::NAN),
             1e3 * soil.max_sinkage_m
         );
-        // Node by node: the sinkage against Bekker's at the node's own pressure (the track's width
-        // as b): what the soil's memory adds beyond the pressure peaks.
-        for g in sim.soil().map(|s| s.grids()).unwrap_or(&[]) {
-            let so = g.soil();
-            let k = so.k_c / t_width(&scene) + so.k_phi;
-            let (mut z, mut zb, mut n) = (0.0, 0.0, 0.0);
-            for c in g.node_contacts() {
-                z += c.sinkage_m;
-                zb += (c.pressure_pa / k).max(0.0).powf(1.0 / so.n);
-                n += 1.0;
+        // Node by node under the track: the sinkage against Bekker's at the node's own pressure
+        // (the track's width as b): what the soil's memory adds beyond the pressure peaks.
+        if let Some(t) = &scene.track {
+            for g in sim.soil().map(|s| s.grids()).unwrap_or(&[]) {
+                let so = g.soil();
+                let k = tracksim_soil::closed_form::bekker_modulus(so, t.width_m);
+                let (mut z, mut zb, mut n) = (0.0, 0.0, 0.0);
+                for c in g.node_contacts() {
+                    z += c.sinkage_m;
+                    zb += (c.pressure_pa / k).max(0.0).powf(1.0 / so.n);
+                    n += 1.0;
+                }
+                println!(
+                    "nodes {n}: mean sinkage {:.1} mm, mean Bekker sinkage of their pressures {:.1} mm",
+                    1e3 * z / n,
+                    1e3 * zb / n
+                );
             }
-            println!(
-                "nodes {n}: mean sinkage {:.1} mm, mean Bekker sinkage of their pressures {:.1} mm",
-                1e3 * z / n,
-                1e3 * zb / n
-            );
         }
     }
     // `HOLD=s`: then stay parked that long and report how far things moved.
@@ -114,8 +116,4 @@ fn main() {
             sim.max_track_speed_mps()
         );
     }
-}
-
-fn t_width(scene: &tracksim_scene::Scene) -> f64 {
-    scene.track.as_ref().map_or(0.3, |t| t.width_m)
 }

@@ -1,19 +1,13 @@
-//! Instruction count of a physics step on soil against rigid ground (noise-free, unlike wall time
-//! on a shared machine): the paper vehicle of `benches/soil_step.rs`, bare or tracked, stepped 0.5 s
-//! from its analytic start, then `STEPS` steps (default 200) in `measured_steps`, which callgrind
-//! counts alone:
-//! `valgrind --tool=callgrind --toggle-collect='*measured_steps*' target/release/examples/soil_step_cost soil bare`
-//! (`rigid` or `soil`, `bare` or `track`). It also prints the measured steps' wall time per step.
+//! The cost of a physics step on soil against rigid ground: the paper vehicle of
+//! `benches/soil_step.rs`, bare or tracked, stepped 0.5 s from its analytic start, then `STEPS`
+//! steps (default 200), whose wall time per step it prints; run it in turn with the other cases
+//! (`rigid` or `soil`, `bare` or `track`) to compare on a shared machine. Instructions per step,
+//! noise-free: the difference of callgrind's totals with `STEPS=200` and `STEPS=0`, over 200
+//! (rapier steps on its worker threads, so callgrind's `--toggle-collect` on this thread misses
+//! most of it): `STEPS=200 valgrind --tool=callgrind target/release/examples/soil_step_cost soil bare`.
 
 use tracksim_scene::{InitialPose, SoilPatch, soil::named_soil};
 use tracksim_sim::{SimOptions, Simulation};
-
-#[inline(never)]
-fn measured_steps(sim: &mut Simulation, n: usize) {
-    for _ in 0..n {
-        sim.step().unwrap_or_else(|e| panic!("{e}"));
-    }
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -51,7 +45,9 @@ fn main() {
         sim.step().unwrap_or_else(|e| panic!("{e}"));
     }
     let t0 = std::time::Instant::now();
-    measured_steps(&mut sim, steps);
+    for _ in 0..steps {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+    }
     let us = 1e6 * t0.elapsed().as_secs_f64() / steps.max(1) as f64;
     let reuses: u64 = sim
         .soil()
