@@ -48,6 +48,10 @@ enum Command {
 
 /// Parse the arguments, run the command, print any error with its causes, and give the exit code.
 pub fn main() -> ExitCode {
+    if let Err(msg) = cpu_runs_this_build() {
+        eprintln!("error: {msg}");
+        return ExitCode::FAILURE;
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(a) => commands::run(a),
@@ -72,6 +76,26 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// The workspace builds for x86-64-v3 (`.cargo/config.toml`). On an x86-64 CPU without AVX2 and
+/// FMA the first such instruction would kill the process with SIGILL: say why instead, before any.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+fn cpu_runs_this_build() -> Result<(), String> {
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        Ok(())
+    } else {
+        Err(
+            "this tracksim was built for x86-64-v3 (AVX2 and FMA), which this CPU does not have: \
+             delete the [target] table in the repository's .cargo/config.toml and build again"
+                .into(),
+        )
+    }
+}
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+fn cpu_runs_this_build() -> Result<(), String> {
+    Ok(())
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
