@@ -163,6 +163,18 @@ fn a_contact_prediction_distance_must_be_positive() {
 }
 
 #[test]
+fn a_track_start_pose_must_be_drop_or_statics() {
+    assert_error(
+        "track_start",
+        &replaced(
+            "initial_pose = \"drop\"\ndrop_height_m = 0.045",
+            "initial_pose = \"sideways\"\ndrop_height_m = 0.045",
+        ),
+        &["track.settle.initial_pose", "sideways"],
+    );
+}
+
+#[test]
 fn a_track_drop_height_must_not_be_negative() {
     assert_error(
         "track_drop",

@@ -99,9 +99,15 @@ fn a_recorded_run_opens_in_the_python_reader_and_reports() {
 fn ctrl_c_leaves_a_readable_recording_of_what_was_simulated() {
     let dir = tempfile::tempdir().unwrap();
     // A run that cannot settle (an unreachable speed tolerance) and lasts a minute of simulated time.
-    let text = PAPER_TEXT.replace(
-        "[terrain]",
-        "[settle]\nmax_time_s = 600.0\nhull_speed_tol_mps = 1e-30\n\n[terrain]",
+    let from = "[settle]\n";
+    assert!(
+        PAPER_TEXT.contains(from),
+        "the paper scene has a [settle] table"
+    );
+    let text = PAPER_TEXT.replacen(
+        from,
+        "[settle]\nmax_time_s = 600.0\nhull_speed_tol_mps = 1e-30\n",
+        1,
     );
     let scene = dir.path().join("long.toml");
     std::fs::write(&scene, text).unwrap();

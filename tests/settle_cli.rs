@@ -107,10 +107,25 @@ fn one_and_two_threads_agree() {
 
 #[test]
 fn from_statics_starts_at_the_analytic_pose_and_settles_sooner() {
-    let drop = settle_json(&["settle", PAPER, "--json"]);
-    let stat = settle_json(&["settle", PAPER, "--json", "--from-statics"]);
+    // The paper scene starts from the analytic pose; the same scene with a drop start settles later,
+    // and `--from-statics` overrides the scene's start.
+    let dir = tempfile::tempdir().unwrap();
+    let from = "initial_pose = \"statics\"";
+    assert!(PAPER_TEXT.contains(from));
+    let dropped = scene_file(
+        &dir,
+        "paper-drop.toml",
+        &PAPER_TEXT.replacen(from, "initial_pose = \"drop\"", 1),
+    );
+    let own = settle_json(&["settle", PAPER, "--json"]);
+    let drop = settle_json(&["settle", &dropped, "--json"]);
+    let stat = settle_json(&["settle", &dropped, "--json", "--from-statics"]);
+    assert_eq!(own["initial_pose"], "statics");
+    assert_eq!(drop["initial_pose"], "drop");
     assert_eq!(stat["initial_pose"], "statics");
     assert!(stat["settle_sim_s"].as_f64().unwrap() < drop["settle_sim_s"].as_f64().unwrap());
+    // The scene's own start and the override are the same run.
+    assert_eq!(own["steps"], stat["steps"]);
 }
 
 #[test]

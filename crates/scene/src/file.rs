@@ -253,6 +253,7 @@ pub struct TrackSolverFile {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrackSettleFile {
+    pub initial_pose: Option<InitialPoseFile>,
     pub drop_height_m: Option<f64>,
 }
 

@@ -352,6 +352,8 @@ pub struct TrackSolver {
 /// Settle settings that replace the scene's when the track is simulated.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrackSettle {
+    /// Start pose, in place of `[settle]`'s (the CLI's `--from-statics` overrides both).
+    pub initial_pose: Option<InitialPose>,
     /// Drop height for [`InitialPose::Drop`], m: the hull starts level this far above the design
     /// clearance, with every road wheel touching the track.
     pub drop_height_m: Option<f64>,

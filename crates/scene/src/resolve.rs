@@ -794,6 +794,11 @@ impl Resolver<'_> {
                 },
             },
             settle: TrackSettle {
+                initial_pose: t
+                    .settle
+                    .as_ref()
+                    .and_then(|s| s.initial_pose)
+                    .map(initial_pose),
                 drop_height_m: t
                     .settle
                     .as_ref()
@@ -996,11 +1001,7 @@ impl Resolver<'_> {
                 .map(|v| v.unwrap_or(dflt))
         };
         Ok(SettleSettings {
-            initial_pose: match s.initial_pose {
-                Some(InitialPoseFile::Drop) => InitialPose::Drop,
-                Some(InitialPoseFile::Statics) => InitialPose::Statics,
-                None => d.initial_pose,
-            },
+            initial_pose: s.initial_pose.map_or(d.initial_pose, initial_pose),
             drop_height_m: match s.drop_height_m {
                 Some(v) => self.non_negative("settle.drop_height_m", v)?,
                 None => d.drop_height_m,
@@ -1171,5 +1172,12 @@ impl Default for SettleSettings {
             load_steady_tol_rel: 0.002,
             allow_arm_on_stop: false,
         }
+    }
+}
+
+fn initial_pose(p: InitialPoseFile) -> InitialPose {
+    match p {
+        InitialPoseFile::Drop => InitialPose::Drop,
+        InitialPoseFile::Statics => InitialPose::Statics,
     }
 }

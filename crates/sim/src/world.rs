@@ -323,7 +323,13 @@ impl Simulation {
             return Err(SimError::Scene("the vehicle has no stations".into()));
         }
         let statics = tracksim_statics::solve(v);
-        let initial_pose = options.initial_pose.unwrap_or(scene.settle.initial_pose);
+        // With the track, `[track.settle]` may start it otherwise than `[settle]` (the paper scene:
+        // bare from the analytic pose, tracked from a drop; docs/simulation.md, "Speed").
+        let scene_pose = match &scene.track {
+            Some(t) => t.settle.initial_pose.unwrap_or(scene.settle.initial_pose),
+            None => scene.settle.initial_pose,
+        };
+        let initial_pose = options.initial_pose.unwrap_or(scene_pose);
         // With a track the wheels stand on the shoes: start from the statics of the vehicle with the
         // track under its wheels and the track's hull-borne weight on the hull (two passes: the
         // second with the off-ground shoes of the loop wrapped at the first pass's pose).

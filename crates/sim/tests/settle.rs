@@ -47,6 +47,15 @@ fn paper() -> Scene {
     scene_from("paper-7wheel-torsion.toml", &paper_text())
 }
 
+/// Options that start from the drop: the paper scene starts from the analytic pose, and these
+/// tests are about what the drop does (a bad design has no analytic pose to start from).
+fn from_the_drop() -> SimOptions {
+    SimOptions {
+        initial_pose: Some(InitialPose::Drop),
+        ..SimOptions::default()
+    }
+}
+
 fn settle(scene: &Scene, options: &SimOptions) -> (Simulation, SettleReport) {
     let mut sim = Simulation::new(scene, options).expect("simulation builds");
     let report = sim.settle(|_, _| {}).expect("settles without error");
@@ -121,10 +130,12 @@ fn check_against_statics(name: &str, r: &SettleReport, eq: &Equilibrium, load_re
 fn paper_scene_drop_settles_to_the_analytic_loads() {
     let scene = paper();
     let eq = tracksim_statics::solve(&scene.vehicle).unwrap();
-    assert_eq!(scene.settle.initial_pose, InitialPose::Drop);
+    // The scene starts from the analytic pose (the fast start); the drop is asked for here.
+    assert_eq!(scene.settle.initial_pose, InitialPose::Statics);
+    let options = from_the_drop();
     let mut steps_seen = 0u64;
     let mut last_fraction = 0.0;
-    let mut sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
+    let mut sim = Simulation::new(&scene, &options).unwrap();
     let r = sim
         .settle(|_, f| {
             assert!(f >= last_fraction && f <= 1.0);
@@ -260,7 +271,7 @@ fn too_soft_torsion_bar_stops_naming_the_station() {
     assert!(!scene.settle.allow_arm_on_stop);
     let statics = tracksim_statics::solve(&scene.vehicle);
     assert!(statics.is_err(), "{statics:?}");
-    let mut sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
+    let mut sim = Simulation::new(&scene, &from_the_drop()).unwrap();
     let err = sim.settle(|_, _| {}).unwrap_err();
     println!("soft bar: {err}");
     match &err {
@@ -307,7 +318,7 @@ fn wheel_that_cannot_carry_load_stops_naming_the_station() {
     else {
         panic!("statics should find a wheel off the ground");
     };
-    let mut sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
+    let mut sim = Simulation::new(&scene, &from_the_drop()).unwrap();
     match sim.settle(|_, _| {}) {
         Err(SimError::WheelOffGround {
             station: s,
@@ -465,7 +476,7 @@ fn settling_aids_switch_off() {
 #[test]
 fn bodies_are_named_and_posed() {
     let scene = paper();
-    let sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
+    let sim = Simulation::new(&scene, &from_the_drop()).unwrap();
     let names: Vec<String> = sim.bodies().map(|b| b.name.to_string()).collect();
     assert_eq!(names.len(), 1 + 2 * 14);
     assert_eq!(names[0], "hull");
