@@ -1,5 +1,6 @@
 //! Wall time to settle each reference scene without its track, and the paper vehicle with both
-//! tracks, each from its own start pose (a drop): build the world, step until settled.
+//! tracks, each from its own start pose (a drop, but the paper vehicle without its track, which
+//! starts from the analytic pose): build the world, step until settled.
 //! `cargo bench --bench settle`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -25,8 +26,8 @@ fn settle(c: &mut Criterion) {
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(report.settled, "{name} settles");
         eprintln!(
-            "{name}: {} steps, {:.3} s simulated",
-            report.steps, report.settle_sim_s
+            "{name}: from the {} pose, {} steps, {:.3} s simulated",
+            report.initial_pose, report.steps, report.settle_sim_s
         );
         group.bench_function(*name, |b| {
             b.iter(|| {

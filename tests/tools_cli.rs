@@ -19,6 +19,8 @@ fn bench_json_has_one_run_per_scene_and_thread_count() {
         assert_eq!(r["scene"], "paper-7wheel-torsion");
         assert_eq!(r["threads"], threads);
         assert_eq!(r["bodies"], 29);
+        // The paper scene starts its bare settle from the analytic pose (scenes/…toml, [settle]).
+        assert_eq!(r["initial_pose"], "statics");
         assert!(r["steps"].as_u64().unwrap() > 10);
         for k in ["wall_s_median", "settle_sim_s", "step_ms_median"] {
             assert!(r[k].as_f64().unwrap() > 0.0, "{k}");

@@ -44,6 +44,8 @@ pub struct BenchRun {
     /// Fastest and slowest of the repeats, s.
     wall_s_min: f64,
     wall_s_max: f64,
+    /// The start pose the scene settles from: `drop` or `statics`.
+    initial_pose: &'static str,
     steps: u64,
     settle_sim_s: f64,
     /// Median wall time per step, ms.
@@ -115,6 +117,7 @@ pub fn bench(a: BenchArgs) -> Result<()> {
                 wall_s_median: wall_median,
                 wall_s_min: walls[0],
                 wall_s_max: walls[walls.len() - 1],
+                initial_pose: report.initial_pose,
                 steps: report.steps,
                 settle_sim_s: report.settle_sim_s,
                 step_ms_median: median(&mut per_step),
@@ -136,6 +139,7 @@ pub fn bench(a: BenchArgs) -> Result<()> {
         "scene",
         "threads",
         "bodies",
+        "start",
         "steps",
         "sim_s",
         "wall_s_median",
@@ -148,6 +152,7 @@ pub fn bench(a: BenchArgs) -> Result<()> {
             r.scene.clone(),
             r.threads.to_string(),
             r.bodies.to_string(),
+            r.initial_pose.to_string(),
             r.steps.to_string(),
             format!("{:.3}", r.settle_sim_s),
             format!("{:.4}", r.wall_s_median),
