@@ -5,7 +5,7 @@
 //! measured steps are those of a vehicle standing in its ruts. `cargo bench --bench soil_step`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use tracksim_scene::{InitialPose, Scene, SoilPatch, soil::named_soil};
+use tracksim_scene::{InitialPose, Scene};
 use tracksim_sim::{SimOptions, Simulation};
 
 fn paper() -> Scene {
@@ -16,15 +16,14 @@ fn paper() -> Scene {
     tracksim_scene::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The scene with the shipped sandy-loam variant's soil patch in its terrain, nothing else changed.
 fn on_soil(mut scene: Scene) -> Scene {
-    scene.terrain.soil_patches = vec![SoilPatch {
-        soil: named_soil("sandy_loam_lll_15").expect("table soil"),
-        x_min_m: -5.0,
-        x_max_m: 5.0,
-        y_min_m: -2.5,
-        y_max_m: 2.5,
-        node_spacing_m: 0.05,
-    }];
+    let path = format!(
+        "{}/scenes/paper-7wheel-torsion-sandy-loam.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let soil = tracksim_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    scene.terrain.soil_patches = soil.terrain.soil_patches;
     scene
 }
 

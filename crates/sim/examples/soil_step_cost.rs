@@ -6,7 +6,7 @@
 //! (rapier steps on its worker threads, so callgrind's `--toggle-collect` on this thread misses
 //! most of it): `STEPS=200 valgrind --tool=callgrind target/release/examples/soil_step_cost soil bare`.
 
-use tracksim_scene::{InitialPose, SoilPatch, soil::named_soil};
+use tracksim_scene::InitialPose;
 use tracksim_sim::{SimOptions, Simulation};
 
 fn main() {
@@ -25,14 +25,9 @@ fn main() {
         }
     }
     if ground == "soil" {
-        scene.terrain.soil_patches = vec![SoilPatch {
-            soil: named_soil("sandy_loam_lll_15").expect("table soil"),
-            x_min_m: -5.0,
-            x_max_m: 5.0,
-            y_min_m: -2.5,
-            y_max_m: 2.5,
-            node_spacing_m: 0.05,
-        }];
+        // The shipped sandy-loam variant's patch, as the bench takes it.
+        let soil = tracksim_scene::load("scenes/paper-7wheel-torsion-sandy-loam.toml").unwrap();
+        scene.terrain.soil_patches = soil.terrain.soil_patches;
     }
     let options = SimOptions {
         initial_pose: Some(InitialPose::Statics),

@@ -317,10 +317,11 @@ fn a_track_footprint_at_rest_keeps_its_patches_and_its_forces() {
     // A shoe lifted off changes the hit nodes: the patches are searched again, one shoe shorter.
     shoes[0].center.z = 1.0;
     let queries = at_rest(&shoes);
-    let f = grid.step(1e-3, &queries)[1].force.z;
+    let forces = grid.step(1e-3, &queries);
+    assert_eq!(forces[0].force.z, 0.0, "the lifted shoe");
+    assert!(forces[1].force.z > 0.0, "its neighbour");
     assert_eq!(grid.patch_reuses(), 20);
     assert!(grid.patches()[0].area_m2 < patches[0].area_m2 - 0.05);
-    assert!(f > 0.0 && grid.step(1e-3, &queries)[0].force.z == 0.0);
 }
 
 /// A wheel's bounds below the surface (the grid visits only their nodes) hold every point where
