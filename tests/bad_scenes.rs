@@ -182,3 +182,31 @@ fn a_track_drop_height_must_not_be_negative() {
         &["track.settle.drop_height_m", "negative"],
     );
 }
+
+#[test]
+fn a_settling_connector_cannot_be_lighter_than_the_connector() {
+    // The paper connector weighs 3 kg: a settling inertia of 2 kg would need a downward pull.
+    assert_error(
+        "track_connector_inertia",
+        &replaced(
+            "connector_inertial_mass_kg = 27.0",
+            "connector_inertial_mass_kg = 2.0",
+        ),
+        &[
+            "track.settle.connector_inertial_mass_kg",
+            "at least the connector's mass, 3 kg",
+        ],
+    );
+}
+
+#[test]
+fn the_settle_iterations_must_be_at_least_one() {
+    assert_error(
+        "track_settle_iterations",
+        &replaced(
+            "internal_pgs_iterations = 8\nfriction_in_bias_pass",
+            "internal_pgs_iterations = 0\nfriction_in_bias_pass",
+        ),
+        &["track.settle.internal_pgs_iterations", "at least 1"],
+    );
+}

@@ -357,6 +357,23 @@ pub struct TrackSettle {
     /// Drop height for [`InitialPose::Drop`], m: the hull starts level this far above the design
     /// clearance, with every road wheel touching the track.
     pub drop_height_m: Option<f64>,
+    /// While settling (and parked after it), each end connector's inertial mass, kg, at least
+    /// [`Track::connector_mass_kg`]; its weight stays that of `connector_mass_kg`. A light
+    /// connector between heavy shoes is what the solver converges on slowest: at the shoe's mass
+    /// the pins close to half the gap in half the iterations (docs/simulation.md, "Speed"). The
+    /// statics do not depend on inertia; a drive restores the real mass. `None`: the real mass.
+    /// On rigid ground only (over soil patches the simulator keeps the real mass).
+    pub connector_inertial_mass_kg: Option<f64>,
+    /// While settling (and parked after it), PGS iterations per substep in place of
+    /// `[track.solver]`'s; a drive goes back to `[track.solver]`'s. On rigid ground only, like
+    /// `connector_inertial_mass_kg` (over soil patches `[track.solver]`'s hold).
+    pub internal_pgs_iterations: Option<u32>,
+    /// While settling (and parked after it), solve friction in every PGS iteration, not only in
+    /// the relax pass (rapier's `friction_in_bias_pass`; false, rapier's default, otherwise). With
+    /// few iterations the relax pass alone let a lightly loaded shoe creep along the ground, 1.2 mm
+    /// in 5 s parked. On rigid ground only, like `internal_pgs_iterations`; a drive goes back to
+    /// the default.
+    pub friction_in_bias_pass: bool,
 }
 
 impl Track {

@@ -805,6 +805,43 @@ impl Resolver<'_> {
                     .and_then(|s| s.drop_height_m)
                     .map(|v| self.non_negative(&format!("{k}.settle.drop_height_m"), v))
                     .transpose()?,
+                connector_inertial_mass_kg: t
+                    .settle
+                    .as_ref()
+                    .and_then(|s| s.connector_inertial_mass_kg)
+                    .map(|v| {
+                        let key = format!("{k}.settle.connector_inertial_mass_kg");
+                        let v = self.positive(&key, v)?;
+                        if v < conn_mass {
+                            return Err(self.err(
+                                key,
+                                format!(
+                                    "must be at least the connector's mass, {conn_mass} kg \
+                                     (track.connector_mass_kg), got {v} kg"
+                                ),
+                            ));
+                        }
+                        Ok(v)
+                    })
+                    .transpose()?,
+                internal_pgs_iterations: match t
+                    .settle
+                    .as_ref()
+                    .and_then(|s| s.internal_pgs_iterations)
+                {
+                    Some(0) => {
+                        return Err(self.err(
+                            format!("{k}.settle.internal_pgs_iterations"),
+                            "must be at least 1",
+                        ));
+                    }
+                    v => v,
+                },
+                friction_in_bias_pass: t
+                    .settle
+                    .as_ref()
+                    .and_then(|s| s.friction_in_bias_pass)
+                    .unwrap_or(false),
             },
             instrumented_pad: t
                 .instrumented_pad

@@ -133,6 +133,8 @@ fn shoe_variant(shoes: u32) -> Res<Variant> {
     tr["shoe_mass_kg"] = value(SHOE0 * f);
     tr["connector_mass_kg"] = value(CONN0 * f);
     tr["connector_inertia_kg_m2"] = value(Array::from_iter([CONN_I0 * f; 3]));
+    // The settling connectors keep the shoe's inertial mass (the paper scene's `[track.settle]`).
+    tr["settle"]["connector_inertial_mass_kg"] = value(SHOE0 * f);
     tr["sprocket"]["teeth"] = value(teeth as i64);
     let scene = load(&doc.to_string())?;
     let t = scene.track.as_ref().expect("track");

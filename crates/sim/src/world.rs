@@ -248,6 +248,11 @@ pub struct Simulation {
     /// Extra distance the hull may travel from its start before it counts as diverged, m (the
     /// drive's distance).
     pub(crate) excursion_allowance_m: f64,
+    /// PGS iterations per substep once the settle settings end ([`Simulation::end_settle_settings`]).
+    drive_pgs_iterations: usize,
+    /// Whether `[track.settle]`'s solver iterations, friction pass and connector inertia are in
+    /// force.
+    settle_settings_on: bool,
 }
 
 /// Damping ratio of the dynamic–dynamic (track) contacts when `[track.solver]` does not give one.
@@ -355,6 +360,9 @@ impl Simulation {
 
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -G);
+        // PGS iterations of a drive; a tracked settle may take `[track.settle]`'s instead.
+        let drive_pgs_iterations;
+        let on_rigid_ground = scene.terrain.soil_patches.is_empty();
         {
             let mut s = scene.solver;
             if let Some(t) = &scene.track {
@@ -374,10 +382,19 @@ impl Simulation {
                     .unwrap_or(s.internal_pgs_iterations);
             }
             let s = &s;
+            drive_pgs_iterations = s.internal_pgs_iterations as usize;
+            // `[track.settle]`'s iterations go with its connector inertia, on rigid ground only:
+            // over soil the shoes' sinking needs `[track.solver]`'s (docs/soil.md).
+            let settle_pgs_iterations = scene
+                .track
+                .as_ref()
+                .and_then(|t| t.settle.internal_pgs_iterations)
+                .filter(|_| on_rigid_ground)
+                .unwrap_or(s.internal_pgs_iterations);
             let p = &mut world.integration_parameters;
             p.dt = s.dt_s;
             p.num_solver_iterations = s.substeps as usize;
-            p.num_internal_pgs_iterations = s.internal_pgs_iterations as usize;
+            p.num_internal_pgs_iterations = settle_pgs_iterations as usize;
             p.warmstart_joints = s.warmstart_joints;
             // Only the wheel–ground contacts exist, and the ground is fixed: the static softness is
             // the one that acts.
@@ -398,6 +415,10 @@ impl Simulation {
                 );
             }
             p.friction_model = FrictionModel::Simplified;
+            p.friction_in_bias_pass = scene
+                .track
+                .as_ref()
+                .is_some_and(|t| t.settle.friction_in_bias_pass && on_rigid_ground);
             // `length_unit` is 1 (metres), so the normalised distance is in metres.
             p.normalized_prediction_distance = s.contact_prediction_distance_m;
         }
@@ -616,6 +637,12 @@ impl Simulation {
         let mut tracks = Vec::new();
         let mut weight_kg = v.mass_kg();
         if let Some(t) = &scene.track {
+            // `[track.settle]`'s connector inertia is tuned on rigid ground, like its iterations.
+            let mut t = t.clone();
+            if !on_rigid_ground {
+                t.settle.connector_inertial_mass_kg = None;
+            }
+            let t = &t;
             let mut names = Vec::new();
             let mut layouts = crate::track::layout::LayoutCache::default();
             for side in [Side::Left, Side::Right] {
@@ -667,6 +694,8 @@ impl Simulation {
             pad,
             drive_origin: None,
             excursion_allowance_m: 0.0,
+            drive_pgs_iterations,
+            settle_settings_on: true,
             world,
             hull,
             ground_collider,
@@ -758,6 +787,22 @@ impl Simulation {
     /// Per station, the settling-aid arm damper coefficient (N·m·s/rad), in the scene's order.
     pub fn aid_arm_damping_nm_s_per_rad(&self) -> Vec<f64> {
         self.stations.iter().map(|s| s.aid_damping).collect()
+    }
+
+    /// End `[track.settle]`'s settings that only serve the settle (and the parked check after
+    /// it): back to `[track.solver]`'s PGS iterations, friction in the relax pass only (rapier's
+    /// default), and every connector back to its real inertial mass. [`Simulation::drive`] calls it; without a track, or once called, it does nothing.
+    pub fn end_settle_settings(&mut self) {
+        if !self.settle_settings_on {
+            return;
+        }
+        self.settle_settings_on = false;
+        let p = &mut self.world.integration_parameters;
+        p.num_internal_pgs_iterations = self.drive_pgs_iterations;
+        p.friction_in_bias_pass = false;
+        for side in &mut self.tracks {
+            side.restore_connector_mass(&mut self.world);
+        }
     }
 
     /// Switch the settling aids (arm dampers and the drag aids) on or off.

@@ -233,9 +233,11 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
 }
 
 /// From the scene's own start, the one `tracksim bench` and `tracksim run --track` take: the drop
-/// of `[track.settle]` (45 mm above the design clearance). Measured (release): 323 steps (1.35 s
-/// simulated), pins 0.41 mm, penetration 0.74 mm, top strand −2.0 % (left) from the idler's balance;
-/// from `[settle]`'s 20 mm it took 416 steps and the top strand was −2.1 % off, outside the 2 %.
+/// of `[track.settle]` (45 mm above the design clearance), with its settle settings (connectors at
+/// the shoe's inertial mass, 8 PGS iterations, friction in every iteration). Measured (release):
+/// 348 steps (1.45 s simulated), pins 0.21 mm, penetration 0.71 mm, top strand −1.4 % from the
+/// idler's balance. With the real connector mass and 16 iterations it took 323 steps, pins
+/// 0.41 mm, top strand −2.0 %; from `[settle]`'s 20 mm drop the top strand was −2.1 %, outside 2 %.
 #[test]
 fn paper_vehicle_from_its_drop_meets_the_track_criteria() {
     let mut scene = tracksim_scene::load(path("paper-7wheel-torsion")).unwrap();
@@ -259,6 +261,66 @@ fn paper_vehicle_from_its_drop_meets_the_track_criteria() {
     );
     assert_eq!(r.initial_pose, "drop");
     assert_track_criteria(&r);
+}
+
+/// `[track.settle]`'s settings serve the settle only. While they are on, each connector carries
+/// the shoe's inertial mass (27 kg instead of 3 kg: the rapier masses sum to the weight plus
+/// 2 × 80 × 24 kg) and the ground still carries only the weight once settled (a lift gives the
+/// extra back; without it the ground reaction would be 7 % high); the solver runs the settle's 8
+/// iterations with friction in every one. A drive ends them: the masses sum to the weight again,
+/// and the solver is back at `[track.solver]`'s 16 iterations and rapier's friction pass.
+#[test]
+fn the_settle_settings_end_with_the_settle() {
+    let mut scene = tracksim_scene::load(path("paper-7wheel-torsion")).unwrap();
+    scene.settle.max_time_s = 3.0;
+    let mut sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
+    let g = 9.80665;
+    let rapier_weight_n = |sim: &Simulation| {
+        g * sim
+            .world()
+            .bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| b.mass())
+            .sum::<f64>()
+    };
+    let w = sim.weight_n();
+    let extra_n = g * 2.0 * 80.0 * (27.0 - 3.0);
+    let p = &sim.world().integration_parameters;
+    assert_eq!(p.num_internal_pgs_iterations, 8);
+    assert!(p.friction_in_bias_pass);
+    let r = sim.settle(|_, _| {}).unwrap();
+    assert!(r.settled, "{:?}", r.diagnostics);
+    let reaction = r.ground_reaction_n / r.weight_n - 1.0;
+    assert!(reaction.abs() < 2e-3, "reaction {reaction:+e}");
+    // (rapier computes the masses when it steps.)
+    assert!(
+        (rapier_weight_n(&sim) - w - extra_n).abs() < 1e-9 * w,
+        "{} vs {}",
+        rapier_weight_n(&sim),
+        w + extra_n
+    );
+
+    sim.end_settle_settings();
+    sim.step().unwrap();
+    assert!(
+        (rapier_weight_n(&sim) - w).abs() < 1e-9 * w,
+        "{} vs {w}",
+        rapier_weight_n(&sim)
+    );
+    let p = &sim.world().integration_parameters;
+    assert_eq!(p.num_internal_pgs_iterations, 16);
+    assert!(!p.friction_in_bias_pass);
+    // Ending them twice changes nothing.
+    sim.end_settle_settings();
+    sim.step().unwrap();
+    assert!((rapier_weight_n(&sim) - w).abs() < 1e-9 * w);
+    assert_eq!(
+        sim.world()
+            .integration_parameters
+            .num_internal_pgs_iterations,
+        16
+    );
 }
 
 /// Settled (measured: at 1.84 s simulated (2.31 s before the top run started hanging), hull

@@ -239,7 +239,8 @@ pub(crate) fn chain_forces(
             fc += f;
             mc += mm;
         }
-        let net = fc + gravity * m - a * m;
+        // Weight from the real mass, inertia from rapier's (a settling connector's is larger).
+        let net = fc + gravity * side.weight_mass_kg(j) - a * m;
         e.push(p2(net));
         let iy = {
             let ip = b.mass_properties().local_mprops.principal_inertia();
@@ -392,7 +393,8 @@ pub(crate) fn read_side(
         let mut k = (pin_in + 1) % nb;
         loop {
             let b = &world.bodies[side.chain[k]];
-            let wk = [g[0] * b.mass(), g[1] * b.mass()];
+            let mk = side.weight_mass_kg(k);
+            let wk = [g[0] * mk, g[1] * mk];
             weight = [weight[0] + wk[0], weight[1] + wk[1]];
             weight_moment += cross(sub(p2(b.center_of_mass()), centre), wk);
             if k == pin_out {

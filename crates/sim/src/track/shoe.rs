@@ -126,14 +126,12 @@ pub(crate) fn add_connector(
     lin_damping: f64,
     ang_damping: f64,
 ) -> (RigidBodyHandle, Vec<ColliderHandle>) {
-    let i = t.connector_inertia_kg_m2;
     let body = world.bodies.insert(
         RigidBodyBuilder::dynamic()
             .pose(pose)
-            .additional_mass_properties(MassProperties::new(
-                Vector::ZERO,
-                t.connector_mass_kg.max(1e-3),
-                Vector::new(i.x, i.y, i.z),
+            .additional_mass_properties(connector_mass_properties(
+                t,
+                t.settle.connector_inertial_mass_kg,
             ))
             .linear_damping(lin_damping)
             .angular_damping(ang_damping)
@@ -151,6 +149,27 @@ pub(crate) fn add_connector(
         ));
     }
     (body, cols)
+}
+
+/// The connector's mass, kg, as rapier carries it (its weight).
+pub(crate) fn connector_mass_kg(t: &Track) -> f64 {
+    t.connector_mass_kg.max(1e-3)
+}
+
+/// A connector's mass properties: its real mass, or `inertial_mass_kg` while settling (the weight
+/// is then kept by a lift, [`super::TrackSide::apply_forces`]).
+pub(crate) fn connector_mass_properties(
+    t: &Track,
+    inertial_mass_kg: Option<f64>,
+) -> MassProperties {
+    let i = t.connector_inertia_kg_m2;
+    MassProperties::new(
+        Vector::ZERO,
+        inertial_mass_kg
+            .unwrap_or(t.connector_mass_kg)
+            .max(connector_mass_kg(t)),
+        Vector::new(i.x, i.y, i.z),
+    )
 }
 
 /// A pin: a revolute impulse joint about the local y axes.
