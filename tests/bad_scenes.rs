@@ -210,3 +210,15 @@ fn the_settle_iterations_must_be_at_least_one() {
         &["track.settle.internal_pgs_iterations", "at least 1"],
     );
 }
+
+#[test]
+fn a_settling_hull_mass_must_be_positive() {
+    assert_error(
+        "track_hull_inertia",
+        &replaced(
+            "hull_inertial_mass_kg = 4175.0",
+            "hull_inertial_mass_kg = 0.0",
+        ),
+        &["track.settle.hull_inertial_mass_kg", "positive"],
+    );
+}

@@ -256,6 +256,7 @@ pub struct TrackSettleFile {
     pub initial_pose: Option<InitialPoseFile>,
     pub drop_height_m: Option<f64>,
     pub connector_inertial_mass_kg: Option<f64>,
+    pub hull_inertial_mass_kg: Option<f64>,
     pub internal_pgs_iterations: Option<u32>,
     pub friction_in_bias_pass: Option<bool>,
 }

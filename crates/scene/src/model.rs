@@ -364,6 +364,12 @@ pub struct TrackSettle {
     /// statics do not depend on inertia; a drive restores the real mass. `None`: the real mass.
     /// On rigid ground only (over soil patches the simulator keeps the real mass).
     pub connector_inertial_mass_kg: Option<f64>,
+    /// While settling (and parked after it), the hull's inertial mass, kg (its inertia tensor
+    /// scaled alike); its weight stays that of `vehicle.hull.mass_kg`, and the settling aids that
+    /// damp it (the arm dampers, the hull's damping) keep their fraction of critical for the
+    /// lighter hull. The hull's slow heave and pitch on its springs then die sooner. A drive
+    /// restores the real mass and damping. `None`: the real mass. On rigid ground only.
+    pub hull_inertial_mass_kg: Option<f64>,
     /// While settling (and parked after it), PGS iterations per substep in place of
     /// `[track.solver]`'s; a drive goes back to `[track.solver]`'s. On rigid ground only, like
     /// `connector_inertial_mass_kg` (over soil patches `[track.solver]`'s hold).

@@ -824,6 +824,12 @@ impl Resolver<'_> {
                         Ok(v)
                     })
                     .transpose()?,
+                hull_inertial_mass_kg: t
+                    .settle
+                    .as_ref()
+                    .and_then(|s| s.hull_inertial_mass_kg)
+                    .map(|v| self.positive(&format!("{k}.settle.hull_inertial_mass_kg"), v))
+                    .transpose()?,
                 internal_pgs_iterations: match t
                     .settle
                     .as_ref()

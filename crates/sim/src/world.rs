@@ -186,6 +186,8 @@ pub(crate) struct SimStation {
     axis_hull: Vector,
     /// Settling-aid damper, N·m·s/rad.
     pub(crate) aid_damping: f64,
+    /// The same for the hull's real inertial mass, once the settle settings end.
+    pub(crate) aid_damping_after_settle: f64,
     /// Inertia of the arm and wheel about the pivot, kg·m²: what an arm damper acts on when
     /// nothing implicit holds the wheel (see [`Simulation::apply_torques`]).
     arm_inertia_kg_m2: f64,
@@ -253,10 +255,25 @@ pub struct Simulation {
     /// Whether `[track.settle]`'s solver iterations, friction pass and connector inertia are in
     /// force.
     settle_settings_on: bool,
+    /// The hull's inertial mass over its real mass (`[track.settle] hull_inertial_mass_kg`; 1 once
+    /// the settle settings end, or without it).
+    hull_inertia_scale: f64,
 }
 
 /// Damping ratio of the dynamic–dynamic (track) contacts when `[track.solver]` does not give one.
 pub const TRACK_CONTACT_DAMPING_RATIO: f64 = 1.0;
+
+/// The hull's mass properties with its inertial mass (and inertia tensor) times `scale`.
+fn hull_mass_properties(h: &tracksim_scene::Hull, scale: f64) -> MassProperties {
+    MassProperties::new(v3(&h.cg_m), scale * h.mass_kg, scale * v3(&h.inertia_kg_m2))
+}
+
+/// The hull's damping rates (1/s) of the settling aids keep their fraction of critical when its
+/// inertial mass is `scale` times the real one: the hull's natural frequencies go as
+/// `1/√scale`.
+fn hull_damping_factor(scale: f64) -> f64 {
+    1.0 / scale.sqrt()
+}
 
 fn v3(p: &Vector3<f64>) -> Vector {
     Vector::new(p.x, p.y, p.z)
@@ -452,10 +469,19 @@ impl Simulation {
         let hull_rot = hull_rotation(&pose);
         let hull_pose = Pose::from_parts(Vector::new(0.0, 0.0, pose.clearance_m), hull_rot);
         let h = &v.hull;
+        // `[track.settle] hull_inertial_mass_kg`, on rigid ground: the hull's inertia over its
+        // mass while settling (1 otherwise).
+        let hull_inertia_scale = scene
+            .track
+            .as_ref()
+            .and_then(|t| t.settle.hull_inertial_mass_kg)
+            .filter(|_| on_rigid_ground)
+            .map_or(1.0, |m| m / h.mass_kg);
         let (lin_d, ang_d) = if aids.enabled {
+            let k = hull_damping_factor(hull_inertia_scale);
             (
-                aids.hull_linear_damping_per_s,
-                aids.hull_angular_damping_per_s,
+                k * aids.hull_linear_damping_per_s,
+                k * aids.hull_angular_damping_per_s,
             )
         } else {
             (0.0, 0.0)
@@ -463,11 +489,7 @@ impl Simulation {
         let hull = world.bodies.insert(
             RigidBodyBuilder::dynamic()
                 .pose(hull_pose)
-                .additional_mass_properties(MassProperties::new(
-                    v3(&h.cg_m),
-                    h.mass_kg,
-                    v3(&h.inertia_kg_m2),
-                ))
+                .additional_mass_properties(hull_mass_properties(h, hull_inertia_scale))
                 .linear_damping(lin_d)
                 .angular_damping(ang_d)
                 .can_sleep(false),
@@ -574,8 +596,10 @@ impl Simulation {
                 .unwrap_or(beta);
             let k_w = tracksim_statics::stiffness::wheel_rate_n_per_m(st, beta_ref).max(0.0);
             let lever = b * beta_ref.cos();
-            let aid_wanted =
-                aids.arm_damping_ratio * 2.0 * (k_w * h.mass_kg / n).sqrt() * lever * lever;
+            // (For the hull's inertial mass while it settles, and for its real mass afterwards.)
+            let aid_wanted = |scale: f64| {
+                aids.arm_damping_ratio * 2.0 * (k_w * scale * h.mass_kg / n).sqrt() * lever * lever
+            };
             // The aid is an explicit torque, applied once a step: with the wheel off the ground it
             // acts on the arm and wheel alone, and c·dt/I above 2 would make it blow up (a light
             // M113 arm hanging from a drop did). Keep the explicit damping on the arm, aid plus the
@@ -591,7 +615,8 @@ impl Simulation {
             };
             let dt = world.integration_parameters.dt;
             let aid_cap = (inertia_about_pivot / dt - scene_rotary).max(0.0);
-            let aid_damping = aid_wanted.min(aid_cap);
+            let aid_damping = aid_wanted(hull_inertia_scale).min(aid_cap);
+            let aid_damping_after_settle = aid_wanted(1.0).min(aid_cap);
 
             bodies.push(BodyRec {
                 name: format!("arm_{label}"),
@@ -621,6 +646,7 @@ impl Simulation {
                 joint,
                 axis_hull,
                 aid_damping,
+                aid_damping_after_settle,
                 arm_inertia_kg_m2: inertia_about_pivot,
                 beta,
                 beta_rate: 0.0,
@@ -696,6 +722,7 @@ impl Simulation {
             excursion_allowance_m: 0.0,
             drive_pgs_iterations,
             settle_settings_on: true,
+            hull_inertia_scale,
             world,
             hull,
             ground_collider,
@@ -791,7 +818,8 @@ impl Simulation {
 
     /// End `[track.settle]`'s settings that only serve the settle (and the parked check after
     /// it): back to `[track.solver]`'s PGS iterations, friction in the relax pass only (rapier's
-    /// default), and every connector back to its real inertial mass. [`Simulation::drive`] calls it; without a track, or once called, it does nothing.
+    /// default), the hull and every connector back to their real inertial mass, and the arm
+    /// dampers and hull damping of the settling aids back to their values for the real hull. [`Simulation::drive`] calls it; without a track, or once called, it does nothing.
     pub fn end_settle_settings(&mut self) {
         if !self.settle_settings_on {
             return;
@@ -802,6 +830,15 @@ impl Simulation {
         p.friction_in_bias_pass = false;
         for side in &mut self.tracks {
             side.restore_connector_mass(&mut self.world);
+        }
+        if self.hull_inertia_scale != 1.0 {
+            self.hull_inertia_scale = 1.0;
+            let props = hull_mass_properties(&self.scene.vehicle.hull, 1.0);
+            self.world.bodies[self.hull].set_additional_mass_properties(props, true);
+            for s in &mut self.stations {
+                s.aid_damping = s.aid_damping_after_settle;
+            }
+            self.apply_drag_aids();
         }
     }
 
@@ -836,7 +873,11 @@ impl Simulation {
         let a = self.aids;
         let on = a.enabled && self.drag_aids_on;
         let (hl, ha) = if on {
-            (a.hull_linear_damping_per_s, a.hull_angular_damping_per_s)
+            let k = hull_damping_factor(self.hull_inertia_scale);
+            (
+                k * a.hull_linear_damping_per_s,
+                k * a.hull_angular_damping_per_s,
+            )
         } else {
             (0.0, 0.0)
         };
@@ -976,6 +1017,14 @@ impl Simulation {
         hull.reset_torques(false);
         hull.reset_forces(false);
         hull.add_torque(hull_torque, false);
+        if self.hull_inertia_scale != 1.0 {
+            // Gravity pulls on the settling (inertial) mass: add the rest of the hull's weight.
+            let m = self.scene.vehicle.hull.mass_kg;
+            hull.add_force(
+                Vector::new(0.0, 0.0, -(1.0 - self.hull_inertia_scale) * m * G),
+                false,
+            );
+        }
         let hull = self.hull;
         for side in &mut self.tracks {
             side.apply_forces(&mut self.world, hull, aids_on);

@@ -210,8 +210,9 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
     assert_eq!(t.shoes_per_side, 80);
     assert_eq!(t.tension_n.left.len(), 160);
     assert_eq!(t.shoe_ground_force_n.right.len(), 80);
-    // Acceptance (measured: pins 0.43 mm, penetration 0.74 mm, R/W − 1 ≈ −2e-5, drift 7e-5, top
-    // strand −0.9 % from the balance).
+    // Acceptance (measured from the analytic pose with the scene's settle settings: 377 steps, pins
+    // 0.31 mm, penetration 0.74 mm, R/W − 1 ≈ −1.1e-4, drift 6.4e-4, top strand −0.2 % from the
+    // balance; with the real masses and 16 iterations: pins 0.43 mm, top strand −0.9 %).
     assert_track_criteria(&r);
     // The shoes' ground forces make up the ground reaction.
     let shoes: f64 = t.shoe_ground_force_n.left.iter().sum::<f64>()
@@ -234,10 +235,11 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
 
 /// From the scene's own start, the one `tracksim bench` and `tracksim run --track` take: the drop
 /// of `[track.settle]` (45 mm above the design clearance), with its settle settings (connectors at
-/// the shoe's inertial mass, 8 PGS iterations, friction in every iteration). Measured (release):
-/// 348 steps (1.45 s simulated), pins 0.21 mm, penetration 0.71 mm, top strand −1.4 % from the
-/// idler's balance. With the real connector mass and 16 iterations it took 323 steps, pins
-/// 0.41 mm, top strand −2.0 %; from `[settle]`'s 20 mm drop the top strand was −2.1 %, outside 2 %.
+/// the shoe's inertial mass, the hull at a tenth of its own, 8 PGS iterations, friction in every
+/// iteration). Measured (release): 275 steps (1.15 s simulated), pins 0.23 mm, penetration
+/// 0.71 mm, top strand −1.3 % from the idler's balance. With the real masses and 16 iterations it
+/// took 323 steps, pins 0.41 mm, top strand −2.0 %; from `[settle]`'s 20 mm drop the top strand
+/// was −2.1 %, outside 2 %.
 #[test]
 fn paper_vehicle_from_its_drop_meets_the_track_criteria() {
     let mut scene = tracksim_scene::load(path("paper-7wheel-torsion")).unwrap();
@@ -264,11 +266,14 @@ fn paper_vehicle_from_its_drop_meets_the_track_criteria() {
 }
 
 /// `[track.settle]`'s settings serve the settle only. While they are on, each connector carries
-/// the shoe's inertial mass (27 kg instead of 3 kg: the rapier masses sum to the weight plus
-/// 2 × 80 × 24 kg) and the ground still carries only the weight once settled (a lift gives the
-/// extra back; without it the ground reaction would be 7 % high); the solver runs the settle's 8
-/// iterations with friction in every one. A drive ends them: the masses sum to the weight again,
-/// and the solver is back at `[track.solver]`'s 16 iterations and rapier's friction pass.
+/// the shoe's inertial mass (27 kg instead of 3 kg) and the hull a tenth of its own (4175 kg of
+/// 41 750.575 kg), so the rapier masses sum to the weight plus 2 × 80 × 24 kg minus 37 575.575 kg;
+/// the ground still carries exactly the weight once settled (a lift on each connector and a pull
+/// on the hull give the difference back: without the lift the reaction would be 7 % high, without
+/// the pull 72 % low); the arm dampers are √10 weaker (the same fraction of critical for the
+/// lighter hull); the solver runs the settle's 8 iterations with friction in every one. A drive
+/// ends them: the masses sum to the weight again, the arm dampers are back, and the solver is back
+/// at `[track.solver]`'s 16 iterations and rapier's friction pass.
 #[test]
 fn the_settle_settings_end_with_the_settle() {
     let mut scene = tracksim_scene::load(path("paper-7wheel-torsion")).unwrap();
@@ -285,7 +290,8 @@ fn the_settle_settings_end_with_the_settle() {
             .sum::<f64>()
     };
     let w = sim.weight_n();
-    let extra_n = g * 2.0 * 80.0 * (27.0 - 3.0);
+    let extra_n = g * (2.0 * 80.0 * (27.0 - 3.0) - (41_750.575 - 4175.0));
+    let arm_dampers = sim.aid_arm_damping_nm_s_per_rad();
     let p = &sim.world().integration_parameters;
     assert_eq!(p.num_internal_pgs_iterations, 8);
     assert!(p.friction_in_bias_pass);
@@ -311,6 +317,14 @@ fn the_settle_settings_end_with_the_settle() {
     let p = &sim.world().integration_parameters;
     assert_eq!(p.num_internal_pgs_iterations, 16);
     assert!(!p.friction_in_bias_pass);
+    for (after, during) in sim.aid_arm_damping_nm_s_per_rad().iter().zip(&arm_dampers) {
+        let ratio = after / during;
+        let want = (41_750.575f64 / 4175.0).sqrt();
+        assert!(
+            (ratio - want).abs() < 1e-9,
+            "arm damper ratio {ratio}, want {want}"
+        );
+    }
     // Ending them twice changes nothing.
     sim.end_settle_settings();
     sim.step().unwrap();
