@@ -721,6 +721,8 @@ impl Resolver<'_> {
             },
             TensionerKindFile::Fixed => TensionerKind::Fixed,
         };
+        let no_settle = TrackSettleFile::default();
+        let ts = t.settle.as_ref().unwrap_or(&no_settle);
         let track = Track {
             shoes_per_side: t.shoes_per_side,
             pitch_m: pitch,
@@ -794,21 +796,13 @@ impl Resolver<'_> {
                 },
             },
             settle: TrackSettle {
-                initial_pose: t
-                    .settle
-                    .as_ref()
-                    .and_then(|s| s.initial_pose)
-                    .map(initial_pose),
-                drop_height_m: t
-                    .settle
-                    .as_ref()
-                    .and_then(|s| s.drop_height_m)
+                initial_pose: ts.initial_pose.map(initial_pose),
+                drop_height_m: ts
+                    .drop_height_m
                     .map(|v| self.non_negative(&format!("{k}.settle.drop_height_m"), v))
                     .transpose()?,
-                connector_inertial_mass_kg: t
-                    .settle
-                    .as_ref()
-                    .and_then(|s| s.connector_inertial_mass_kg)
+                connector_inertial_mass_kg: ts
+                    .connector_inertial_mass_kg
                     .map(|v| {
                         let key = format!("{k}.settle.connector_inertial_mass_kg");
                         let v = self.positive(&key, v)?;
@@ -824,17 +818,11 @@ impl Resolver<'_> {
                         Ok(v)
                     })
                     .transpose()?,
-                hull_inertial_mass_kg: t
-                    .settle
-                    .as_ref()
-                    .and_then(|s| s.hull_inertial_mass_kg)
+                hull_inertial_mass_kg: ts
+                    .hull_inertial_mass_kg
                     .map(|v| self.positive(&format!("{k}.settle.hull_inertial_mass_kg"), v))
                     .transpose()?,
-                internal_pgs_iterations: match t
-                    .settle
-                    .as_ref()
-                    .and_then(|s| s.internal_pgs_iterations)
-                {
+                internal_pgs_iterations: match ts.internal_pgs_iterations {
                     Some(0) => {
                         return Err(self.err(
                             format!("{k}.settle.internal_pgs_iterations"),
@@ -843,11 +831,7 @@ impl Resolver<'_> {
                     }
                     v => v,
                 },
-                friction_in_bias_pass: t
-                    .settle
-                    .as_ref()
-                    .and_then(|s| s.friction_in_bias_pass)
-                    .unwrap_or(false),
+                friction_in_bias_pass: ts.friction_in_bias_pass.unwrap_or(false),
             },
             instrumented_pad: t
                 .instrumented_pad
