@@ -819,7 +819,8 @@ impl Simulation {
     /// End `[track.settle]`'s settings that only serve the settle (and the parked check after
     /// it): back to `[track.solver]`'s PGS iterations, friction in the relax pass only (rapier's
     /// default), the hull and every connector back to their real inertial mass, and the arm
-    /// dampers and hull damping of the settling aids back to their values for the real hull. [`Simulation::drive`] calls it; without a track, or once called, it does nothing.
+    /// dampers and hull damping of the settling aids back to their values for the real hull.
+    /// [`Simulation::drive`] calls it; without a track, or once called, it does nothing.
     pub fn end_settle_settings(&mut self) {
         if !self.settle_settings_on {
             return;
