@@ -47,6 +47,14 @@ impl Resolver<'_> {
         }
     }
 
+    /// A count that must be at least 1 (substeps, iterations, threads), when given.
+    fn at_least_one(&self, key: &str, v: Option<u32>) -> R<Option<u32>> {
+        match v {
+            Some(0) => Err(self.err(key, "must be at least 1")),
+            v => Ok(v),
+        }
+    }
+
     fn non_negative(&self, key: &str, v: f64) -> R<f64> {
         self.finite(key, v)?;
         if v >= 0.0 {
@@ -766,23 +774,11 @@ impl Resolver<'_> {
                         .dt_s
                         .map(|v| self.positive(&format!("{k}.solver.dt_s"), v))
                         .transpose()?,
-                    substeps: match ts.substeps {
-                        Some(0) => {
-                            return Err(
-                                self.err(format!("{k}.solver.substeps"), "must be at least 1")
-                            );
-                        }
-                        v => v,
-                    },
-                    internal_pgs_iterations: match ts.internal_pgs_iterations {
-                        Some(0) => {
-                            return Err(self.err(
-                                format!("{k}.solver.internal_pgs_iterations"),
-                                "must be at least 1",
-                            ));
-                        }
-                        v => v,
-                    },
+                    substeps: self.at_least_one(&format!("{k}.solver.substeps"), ts.substeps)?,
+                    internal_pgs_iterations: self.at_least_one(
+                        &format!("{k}.solver.internal_pgs_iterations"),
+                        ts.internal_pgs_iterations,
+                    )?,
                     contact_damping_ratio: ts
                         .contact_damping_ratio
                         .map(|v| self.non_negative(&format!("{k}.solver.contact_damping_ratio"), v))
@@ -822,15 +818,10 @@ impl Resolver<'_> {
                     .hull_inertial_mass_kg
                     .map(|v| self.positive(&format!("{k}.settle.hull_inertial_mass_kg"), v))
                     .transpose()?,
-                internal_pgs_iterations: match ts.internal_pgs_iterations {
-                    Some(0) => {
-                        return Err(self.err(
-                            format!("{k}.settle.internal_pgs_iterations"),
-                            "must be at least 1",
-                        ));
-                    }
-                    v => v,
-                },
+                internal_pgs_iterations: self.at_least_one(
+                    &format!("{k}.settle.internal_pgs_iterations"),
+                    ts.internal_pgs_iterations,
+                )?,
                 friction_in_bias_pass: ts.friction_in_bias_pass.unwrap_or(false),
             },
             instrumented_pad: t
@@ -984,18 +975,12 @@ impl Resolver<'_> {
                 .map(|v| self.positive("solver.dt_s", v))
                 .transpose()?
                 .unwrap_or(d.dt_s),
-            substeps: match s.substeps {
-                Some(0) => return Err(self.err("solver.substeps", "must be at least 1")),
-                Some(n) => n,
-                None => d.substeps,
-            },
-            internal_pgs_iterations: match s.internal_pgs_iterations {
-                Some(0) => {
-                    return Err(self.err("solver.internal_pgs_iterations", "must be at least 1"));
-                }
-                Some(n) => n,
-                None => d.internal_pgs_iterations,
-            },
+            substeps: self
+                .at_least_one("solver.substeps", s.substeps)?
+                .unwrap_or(d.substeps),
+            internal_pgs_iterations: self
+                .at_least_one("solver.internal_pgs_iterations", s.internal_pgs_iterations)?
+                .unwrap_or(d.internal_pgs_iterations),
             warmstart_joints: s.warmstart_joints.unwrap_or(d.warmstart_joints),
             contact_natural_frequency_hz: s
                 .contact_natural_frequency_hz
@@ -1012,11 +997,9 @@ impl Resolver<'_> {
                 .map(|v| self.positive("solver.contact_prediction_distance_m", v))
                 .transpose()?
                 .unwrap_or(d.contact_prediction_distance_m),
-            threads: match s.threads {
-                Some(0) => return Err(self.err("solver.threads", "must be at least 1")),
-                Some(n) => n,
-                None => d.threads,
-            },
+            threads: self
+                .at_least_one("solver.threads", s.threads)?
+                .unwrap_or(d.threads),
         })
     }
 
