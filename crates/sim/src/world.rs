@@ -252,9 +252,6 @@ pub struct Simulation {
     pub(crate) excursion_allowance_m: f64,
     /// PGS iterations per substep once the settle settings end ([`Simulation::end_settle_settings`]).
     drive_pgs_iterations: usize,
-    /// Whether `[track.settle]`'s solver iterations, friction pass and connector inertia are in
-    /// force.
-    settle_settings_on: bool,
     /// The hull's inertial mass over its real mass (`[track.settle] hull_inertial_mass_kg`; 1 once
     /// the settle settings end, or without it).
     hull_inertia_scale: f64,
@@ -262,6 +259,21 @@ pub struct Simulation {
 
 /// Damping ratio of the dynamic–dynamic (track) contacts when `[track.solver]` does not give one.
 pub const TRACK_CONTACT_DAMPING_RATIO: f64 = 1.0;
+
+/// `[track.settle]`'s settings for the settle's solver (connector and hull inertia, iterations,
+/// friction pass). They were tuned on rigid ground: over soil patches none of them applies (the
+/// soil runs need `[track.solver]`'s iterations and were verified with the real masses;
+/// docs/soil.md).
+fn settle_solver(scene: &Scene) -> tracksim_scene::TrackSettle {
+    let mut s = scene.track.as_ref().map(|t| t.settle).unwrap_or_default();
+    if !scene.terrain.soil_patches.is_empty() {
+        s.connector_inertial_mass_kg = None;
+        s.hull_inertial_mass_kg = None;
+        s.internal_pgs_iterations = None;
+        s.friction_in_bias_pass = false;
+    }
+    s
+}
 
 /// The hull's mass properties with its inertial mass (and inertia tensor) times `scale`.
 fn hull_mass_properties(h: &tracksim_scene::Hull, scale: f64) -> MassProperties {
@@ -379,7 +391,7 @@ impl Simulation {
         world.gravity = Vector::new(0.0, 0.0, -G);
         // PGS iterations of a drive; a tracked settle may take `[track.settle]`'s instead.
         let drive_pgs_iterations;
-        let on_rigid_ground = scene.terrain.soil_patches.is_empty();
+        let settle_solver = settle_solver(scene);
         {
             let mut s = scene.solver;
             if let Some(t) = &scene.track {
@@ -400,13 +412,8 @@ impl Simulation {
             }
             let s = &s;
             drive_pgs_iterations = s.internal_pgs_iterations as usize;
-            // `[track.settle]`'s iterations go with its connector inertia, on rigid ground only:
-            // over soil the shoes' sinking needs `[track.solver]`'s (docs/soil.md).
-            let settle_pgs_iterations = scene
-                .track
-                .as_ref()
-                .and_then(|t| t.settle.internal_pgs_iterations)
-                .filter(|_| on_rigid_ground)
+            let settle_pgs_iterations = settle_solver
+                .internal_pgs_iterations
                 .unwrap_or(s.internal_pgs_iterations);
             let p = &mut world.integration_parameters;
             p.dt = s.dt_s;
@@ -432,10 +439,7 @@ impl Simulation {
                 );
             }
             p.friction_model = FrictionModel::Simplified;
-            p.friction_in_bias_pass = scene
-                .track
-                .as_ref()
-                .is_some_and(|t| t.settle.friction_in_bias_pass && on_rigid_ground);
+            p.friction_in_bias_pass = settle_solver.friction_in_bias_pass;
             // `length_unit` is 1 (metres), so the normalised distance is in metres.
             p.normalized_prediction_distance = s.contact_prediction_distance_m;
         }
@@ -469,13 +473,9 @@ impl Simulation {
         let hull_rot = hull_rotation(&pose);
         let hull_pose = Pose::from_parts(Vector::new(0.0, 0.0, pose.clearance_m), hull_rot);
         let h = &v.hull;
-        // `[track.settle] hull_inertial_mass_kg`, on rigid ground: the hull's inertia over its
-        // mass while settling (1 otherwise).
-        let hull_inertia_scale = scene
-            .track
-            .as_ref()
-            .and_then(|t| t.settle.hull_inertial_mass_kg)
-            .filter(|_| on_rigid_ground)
+        // The hull's inertia over its mass while settling (1 without the setting).
+        let hull_inertia_scale = settle_solver
+            .hull_inertial_mass_kg
             .map_or(1.0, |m| m / h.mass_kg);
         let (lin_d, ang_d) = if aids.enabled {
             let k = hull_damping_factor(hull_inertia_scale);
@@ -663,11 +663,9 @@ impl Simulation {
         let mut tracks = Vec::new();
         let mut weight_kg = v.mass_kg();
         if let Some(t) = &scene.track {
-            // `[track.settle]`'s connector inertia is tuned on rigid ground, like its iterations.
+            // The connectors read their settling inertia from the track's settle settings.
             let mut t = t.clone();
-            if !on_rigid_ground {
-                t.settle.connector_inertial_mass_kg = None;
-            }
+            t.settle = settle_solver;
             let t = &t;
             let mut names = Vec::new();
             let mut layouts = crate::track::layout::LayoutCache::default();
@@ -721,7 +719,6 @@ impl Simulation {
             drive_origin: None,
             excursion_allowance_m: 0.0,
             drive_pgs_iterations,
-            settle_settings_on: true,
             hull_inertia_scale,
             world,
             hull,
@@ -820,12 +817,8 @@ impl Simulation {
     /// it): back to `[track.solver]`'s PGS iterations, friction in the relax pass only (rapier's
     /// default), the hull and every connector back to their real inertial mass, and the arm
     /// dampers and hull damping of the settling aids back to their values for the real hull.
-    /// [`Simulation::drive`] calls it; without a track, or once called, it does nothing.
+    /// [`Simulation::drive`] calls it; without a track, or once called, it changes nothing.
     pub fn end_settle_settings(&mut self) {
-        if !self.settle_settings_on {
-            return;
-        }
-        self.settle_settings_on = false;
         let p = &mut self.world.integration_parameters;
         p.num_internal_pgs_iterations = self.drive_pgs_iterations;
         p.friction_in_bias_pass = false;

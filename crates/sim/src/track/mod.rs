@@ -17,7 +17,6 @@ pub(crate) mod sprocket;
 
 use rapier3d_f64::prelude::*;
 use tracksim_scene::{Side, Track};
-use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
 
 pub use pad::{
     PadFootprint, PadGroundSource, PadReading, PlatformDown, RigidGround, SoilGround, TrackRun,
@@ -107,9 +106,6 @@ pub(crate) struct TrackSide {
     pub(crate) prev_vel: Vec<(Vector, Vector)>,
     /// Bushing torque applied on each chain body about the hull y axis in the last step, N·m.
     pub(crate) bushing_torque: Vec<f64>,
-    /// Upward force on each connector while it carries `[track.settle]`'s inertial mass: gravity
-    /// pulls on that mass, so this gives back the difference to the connector's real weight, N.
-    pub(crate) connector_lift_n: f64,
 }
 
 impl TrackSide {
@@ -127,14 +123,6 @@ impl TrackSide {
         }
         self.idler.apply(world, hull, &self.track, aids);
         shoe::apply_bushings(self, world);
-        if self.connector_lift_n != 0.0 {
-            let lift = Vector::new(0.0, 0.0, self.connector_lift_n);
-            for h in self.chain.iter().skip(1).step_by(2) {
-                let b = &mut world.bodies[*h];
-                b.reset_forces(false);
-                b.add_force(lift, false);
-            }
-        }
     }
 
     /// The mass whose weight chain body `j` carries (shoe 0, connector 0, shoe 1, …), kg: the
@@ -147,9 +135,16 @@ impl TrackSide {
         }
     }
 
-    /// Give every connector back its real inertial mass and drop the lift.
+    /// Give every connector back its real inertial mass and drop its lift (once: the side's track
+    /// settings then say the real mass).
     pub(crate) fn restore_connector_mass(&mut self, world: &mut PhysicsWorld) {
-        if self.connector_lift_n == 0.0 {
+        if self
+            .track
+            .settle
+            .connector_inertial_mass_kg
+            .take()
+            .is_none()
+        {
             return;
         }
         for h in self.chain.iter().skip(1).step_by(2) {
@@ -160,7 +155,6 @@ impl TrackSide {
             );
             b.reset_forces(false);
         }
-        self.connector_lift_n = 0.0;
     }
 }
 
@@ -349,10 +343,6 @@ pub(crate) fn build_side(
         chain,
         prev_vel,
         bushing_torque,
-        connector_lift_n: G
-            * (shoe::connector_mass_properties(track, track.settle.connector_inertial_mass_kg)
-                .mass()
-                - shoe::connector_mass_kg(track)),
     })
 }
 

@@ -6,6 +6,7 @@ use crate::track::attach_collider;
 use rapier3d_f64::math::{Pose, Rotation};
 use rapier3d_f64::prelude::*;
 use tracksim_scene::Track;
+use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
 
 use super::{
     GROUP_CONNECTOR, GROUP_FLANK, GROUP_GUIDE, GROUP_PAD_IN, GROUP_PAD_OUT, GROUP_TOOTH, TrackSide,
@@ -126,17 +127,22 @@ pub(crate) fn add_connector(
     lin_damping: f64,
     ang_damping: f64,
 ) -> (RigidBodyHandle, Vec<ColliderHandle>) {
+    let props = connector_mass_properties(t, t.settle.connector_inertial_mass_kg);
     let body = world.bodies.insert(
         RigidBodyBuilder::dynamic()
             .pose(pose)
-            .additional_mass_properties(connector_mass_properties(
-                t,
-                t.settle.connector_inertial_mass_kg,
-            ))
+            .additional_mass_properties(props)
             .linear_damping(lin_damping)
             .angular_damping(ang_damping)
             .can_sleep(false),
     );
+    // With a settling inertia, gravity pulls on it: lift the difference to the real weight. rapier
+    // keeps a body's forces until they are reset, and nothing else sets a connector's;
+    // `TrackSide::restore_connector_mass` takes it off.
+    let lift_n = G * (props.mass() - connector_mass_kg(t));
+    if lift_n != 0.0 {
+        world.bodies[body].add_force(Vector::new(0.0, 0.0, lift_n), false);
+    }
     let mut cols = Vec::new();
     for s in [-1.0, 1.0] {
         cols.push(attach_collider(
@@ -157,7 +163,7 @@ pub(crate) fn connector_mass_kg(t: &Track) -> f64 {
 }
 
 /// A connector's mass properties: its real mass, or `inertial_mass_kg` while settling (the weight
-/// is then kept by a lift, [`super::TrackSide::apply_forces`]).
+/// is then kept by a lift, [`add_connector`]).
 pub(crate) fn connector_mass_properties(
     t: &Track,
     inertial_mass_kg: Option<f64>,
