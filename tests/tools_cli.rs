@@ -28,7 +28,42 @@ fn bench_json_has_one_run_per_scene_and_thread_count() {
         // The simulated time is the steps at the scene's 1/120 s step.
         let sim = r["settle_sim_s"].as_f64().unwrap();
         assert!((sim - r["steps"].as_f64().unwrap() / 120.0).abs() < 1e-9);
+        // A 2-core machine (CI's, this project's) measures how far apart its cores are: a round
+        // trip between two threads takes at least a cache line's two transfers, tens of ns.
+        let rt = r["core_round_trip_ns_median"].as_f64().unwrap();
+        assert!(rt > 10.0 && rt < 1e6, "round trip {rt} ns");
     }
+    // The speedup is the median of each round's own ratio: 1 against itself, and for 2 threads
+    // within the spread of the two counts' runs.
+    assert_eq!(runs[0]["speedup_vs_1_thread"], 1.0);
+    let s = runs[1]["speedup_vs_1_thread"].as_f64().unwrap();
+    let (one, two) = (&runs[0], &runs[1]);
+    let lo = one["wall_s_min"].as_f64().unwrap() / two["wall_s_max"].as_f64().unwrap();
+    let hi = one["wall_s_max"].as_f64().unwrap() / two["wall_s_min"].as_f64().unwrap();
+    // (serde_json's default parsing may round the last bit.)
+    assert!(
+        lo * (1.0 - 1e-12) <= s && s <= hi * (1.0 + 1e-12),
+        "speedup {s} outside {lo}..{hi}"
+    );
+}
+
+#[test]
+fn bench_speedup_is_against_the_1_thread_runs_wherever_they_are_listed() {
+    let v = json(&[
+        "bench",
+        PAPER,
+        "--repeats",
+        "3",
+        "--threads",
+        "2,1",
+        "--json",
+    ]);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs[0]["threads"], 2);
+    assert_eq!(runs[1]["threads"], 1);
+    assert_eq!(runs[1]["speedup_vs_1_thread"], 1.0);
+    assert!(runs[0]["speedup_vs_1_thread"].as_f64().unwrap() > 0.0);
+    assert_eq!(runs[0]["repeats"], 3);
 }
 
 #[test]

@@ -7,7 +7,8 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
-use tracksim_sim::{SimOptions, Simulation};
+use tracksim_scene::Scene;
+use tracksim_sim::{SettleReport, SimOptions, Simulation};
 
 use crate::output::Table;
 use crate::scenes;
@@ -44,6 +45,12 @@ pub struct BenchRun {
     /// Fastest and slowest of the repeats, s.
     wall_s_min: f64,
     wall_s_max: f64,
+    /// Median over the rounds of the 1-thread wall time over this one (present when 1 thread is
+    /// among the counts measured): above 1, this count is faster.
+    speedup_vs_1_thread: Option<f64>,
+    /// Median over the rounds of [`core_round_trip_ns`], measured before each round: how near the
+    /// machine's two cores were while this scene ran.
+    core_round_trip_ns_median: Option<f64>,
     /// The start pose the scene settles from: `drop` or `statics`.
     initial_pose: &'static str,
     steps: u64,
@@ -72,6 +79,130 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
+/// Round trips per [`core_round_trip_ns`] reading: 2–20 ms.
+const ROUND_TRIPS: u32 = 20_000;
+
+/// The mean time for a value to go from one thread to another and back, ns: how near the two cores
+/// are that the parallel solver's workers run on. Its stages end in a hand-over of this kind, a few
+/// thousand times a step. On the shared 2-vCPU machines this project is measured on, it is about
+/// 110 ns in some minutes and 450–650 ns in others (the host places the two vCPUs near or far
+/// apart), and at the longer one 2 threads barely beat 1 (docs/simulation.md, "Threads"). The
+/// bench reports it so that a 2-thread figure can be read against the machine it was taken on.
+/// `None` on a machine with one core, where the two threads would take turns on it.
+pub fn core_round_trip_ns(round_trips: u32) -> Option<f64> {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    if std::thread::available_parallelism().map_or(true, |n| n.get() < 2) || round_trips == 0 {
+        return None;
+    }
+    // Odd: the echoing thread's turn; even: the timing thread's.
+    let ball = AtomicU32::new(0);
+    let wait_for = |value: u32| {
+        while ball.load(Ordering::Acquire) != value {
+            std::hint::spin_loop();
+        }
+    };
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            for i in 0..round_trips {
+                wait_for(2 * i + 1);
+                ball.store(2 * i + 2, Ordering::Release);
+            }
+        });
+        let t0 = Instant::now();
+        for i in 0..round_trips {
+            ball.store(2 * i + 1, Ordering::Release);
+            wait_for(2 * i + 2);
+        }
+        Some(1e9 * t0.elapsed().as_secs_f64() / f64::from(round_trips))
+    })
+}
+
+/// One round's wall time and settle report for one thread count.
+struct Sample {
+    wall_s: f64,
+    report: SettleReport,
+}
+
+fn settle_once(scene: &Scene, threads: u32) -> Result<Sample> {
+    let options = SimOptions {
+        threads: Some(threads),
+        ..SimOptions::default()
+    };
+    let t0 = Instant::now();
+    let mut sim = Simulation::new(scene, &options)
+        .with_context(|| format!("{}: building", scene.source.path))?;
+    let report = sim
+        .settle(|_, _| {})
+        .with_context(|| format!("{}: settling", scene.source.path))?;
+    Ok(Sample {
+        wall_s: t0.elapsed().as_secs_f64(),
+        report,
+    })
+}
+
+/// Runs one scene `repeats` rounds; each round settles it once at every thread count, in turn
+/// (the order reversed every other round), so that every thread count sees the same minutes of a
+/// shared machine and a burst of outside load cannot fall on one count alone. The speedup over
+/// 1 thread is the median of the rounds' own ratios, a paired comparison.
+fn bench_scene(scene: &Scene, threads: &[u32], repeats: usize) -> Result<Vec<BenchRun>> {
+    let mut samples: Vec<Vec<Sample>> = threads.iter().map(|_| Vec::new()).collect();
+    let mut round_trips_ns = Vec::with_capacity(repeats);
+    for round in 0..repeats {
+        round_trips_ns.extend(core_round_trip_ns(ROUND_TRIPS));
+        let order: Vec<usize> = if round % 2 == 0 {
+            (0..threads.len()).collect()
+        } else {
+            (0..threads.len()).rev().collect()
+        };
+        for i in order {
+            samples[i].push(settle_once(scene, threads[i])?);
+        }
+    }
+    let one_thread = threads.iter().position(|&t| t == 1);
+    let round_trip_ns = (!round_trips_ns.is_empty()).then(|| median(&mut round_trips_ns));
+    let mut runs = Vec::with_capacity(threads.len());
+    for (i, &n) in threads.iter().enumerate() {
+        let mut walls: Vec<f64> = samples[i].iter().map(|s| s.wall_s).collect();
+        let mut per_step: Vec<f64> = samples[i]
+            .iter()
+            .map(|s| 1e3 * s.wall_s / s.report.steps.max(1) as f64)
+            .collect();
+        let speedup_vs_1_thread = one_thread.map(|j| {
+            let mut ratios: Vec<f64> = samples[j]
+                .iter()
+                .zip(&samples[i])
+                .map(|(one, this)| one.wall_s / this.wall_s)
+                .collect();
+            median(&mut ratios)
+        });
+        let wall_median = median(&mut walls);
+        eprintln!(
+            "{} on {n} thread(s): {wall_median:.4} s median of {repeats}{}",
+            scene.name,
+            round_trip_ns.map_or_else(String::new, |ns| format!(" (cores' round trip {ns:.0} ns)"))
+        );
+        let report = &samples[i].last().expect("at least one repeat").report;
+        runs.push(BenchRun {
+            scene: scene.name.clone(),
+            threads: n,
+            wall_s_median: wall_median,
+            wall_s_min: walls[0],
+            wall_s_max: walls[walls.len() - 1],
+            speedup_vs_1_thread,
+            core_round_trip_ns_median: round_trip_ns,
+            initial_pose: report.initial_pose,
+            steps: report.steps,
+            settle_sim_s: report.settle_sim_s,
+            step_ms_median: median(&mut per_step),
+            real_time_factor: report.settle_sim_s / wall_median,
+            bodies: report.bodies,
+            repeats,
+            settled: report.settled,
+        });
+    }
+    Ok(runs)
+}
+
 pub fn bench(a: BenchArgs) -> Result<()> {
     if a.repeats == 0 {
         bail!("--repeats: must be at least 1");
@@ -85,48 +216,7 @@ pub fn bench(a: BenchArgs) -> Result<()> {
         if !a.track {
             scene.track = None;
         }
-        for &threads in &a.threads {
-            let options = SimOptions {
-                threads: Some(threads),
-                ..SimOptions::default()
-            };
-            let mut walls = Vec::with_capacity(a.repeats);
-            let mut per_step = Vec::with_capacity(a.repeats);
-            let mut last = None;
-            for _ in 0..a.repeats {
-                let t0 = Instant::now();
-                let mut sim = Simulation::new(&scene, &options)
-                    .with_context(|| format!("{}: building", scene.source.path))?;
-                let report = sim
-                    .settle(|_, _| {})
-                    .with_context(|| format!("{}: settling", scene.source.path))?;
-                let wall = t0.elapsed().as_secs_f64();
-                walls.push(wall);
-                per_step.push(1e3 * wall / report.steps.max(1) as f64);
-                last = Some(report);
-            }
-            let report = last.expect("at least one repeat");
-            let wall_median = median(&mut walls);
-            eprintln!(
-                "{} on {threads} thread(s): {wall_median:.4} s median of {}",
-                scene.name, a.repeats
-            );
-            runs.push(BenchRun {
-                scene: scene.name.clone(),
-                threads,
-                wall_s_median: wall_median,
-                wall_s_min: walls[0],
-                wall_s_max: walls[walls.len() - 1],
-                initial_pose: report.initial_pose,
-                steps: report.steps,
-                settle_sim_s: report.settle_sim_s,
-                step_ms_median: median(&mut per_step),
-                real_time_factor: report.settle_sim_s / wall_median,
-                bodies: report.bodies,
-                repeats: a.repeats,
-                settled: report.settled,
-            });
-        }
+        runs.extend(bench_scene(&scene, &a.threads, a.repeats)?);
     }
     if a.json {
         let mut out = std::io::stdout().lock();
@@ -145,6 +235,8 @@ pub fn bench(a: BenchArgs) -> Result<()> {
         "wall_s_median",
         "step_ms",
         "real_time_x",
+        "vs_1_thread",
+        "core_rt_ns",
         "settled",
     ]);
     for r in &runs {
@@ -158,6 +250,10 @@ pub fn bench(a: BenchArgs) -> Result<()> {
             format!("{:.4}", r.wall_s_median),
             format!("{:.3}", r.step_ms_median),
             format!("{:.1}", r.real_time_factor),
+            r.speedup_vs_1_thread
+                .map_or_else(|| "-".to_string(), |x| format!("{x:.2}x")),
+            r.core_round_trip_ns_median
+                .map_or_else(|| "-".to_string(), |ns| format!("{ns:.0}")),
             r.settled.to_string(),
         ]);
     }
