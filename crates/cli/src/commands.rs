@@ -47,8 +47,8 @@ pub struct SimArgs {
     /// Settle the vehicle on its road wheels, without its track (the default for now).
     #[arg(long, conflicts_with = "track")]
     pub no_track: bool,
-    /// Simulate the scene's track too (the paper and hybrid scenes settle from their own start, the
-    /// M113 from the analytic pose, `--from-statics`; docs/track.md).
+    /// Simulate the scene's track too, from the scene's `[track.settle]` start (the paper scene's
+    /// is a drop, the hybrid's and the M113's the analytic pose; docs/track.md).
     #[arg(long)]
     pub track: bool,
     /// Record the run to this MCAP file (overrides the scene's outputs.mcap).

@@ -348,19 +348,28 @@ fn paper_vehicle_settles_and_stays_parked() {
     assert_stays_parked(&mut sim);
 }
 
-/// The M113 with Chrono's steel-padded double-pin track. Measured (release, from the analytic pose,
-/// the top run hanging): settled at 1.74 s, pins 0.40 mm, penetration 0.18 mm, drift 1.2e-4; parked
-/// 5 s: hull 0.21 mm, shoes 0.53 mm, loads 7e-3; top strand +1.2 % from the idler's balance. Until
-/// the steel pad (no rubber pad) carried the ground's friction its shoes slid on the ground
-/// frictionlessly: the loop crept and, parked, the loads changed 10 % and the shoes moved 3.2 mm,
-/// so this test fails without it; from a straight top run the strand was +3.8 % off the balance
-/// (docs/track.md, "Settling", "Wrapping").
+/// The M113 with Chrono's steel-padded double-pin track, from the analytic pose (the scene's own
+/// start) with its settle settings (connectors at the shoe's inertial mass, 8 PGS iterations with
+/// friction in each, the hull at a tenth of its inertial mass). Measured (release): settled at
+/// 1.18 s (282 steps), pins 0.185 mm, penetration 0.16 mm, drift 3.5e-4, top strand +0.83 % from the
+/// idler's balance; parked 5 s: hull 0.04 mm, shoes 0.04 mm, loads 1.3e-3. With the real masses and
+/// 16 iterations: 417 steps, pins 0.40 mm, top strand +1.2 %, parked hull 0.21 mm and shoes
+/// 0.53 mm. Until the steel pad (no rubber pad) carried the ground's friction its shoes slid on the
+/// ground frictionlessly: the loop crept and, parked, the loads changed 10 % and the shoes moved
+/// 3.2 mm, so this test fails without it; from a straight top run the strand was +3.8 % off the
+/// balance (docs/track.md, "Settling", "Wrapping").
 #[test]
 fn m113_vehicle_settles_and_stays_parked() {
     let (mut sim, r) = settled("m113-double-pin", 4.0);
     assert_track_criteria(&r);
-    // The sensors' balance of the whole loop closes (ground friction counted): measured 0.4 N.
+    // The sensors' balance of the whole loop closes (ground friction counted): measured 7.0 N (0.4 N
+    // with the real masses and 16 iterations), against 17.5 N, 0.2 % of a wheel load.
     let t = r.track.as_ref().expect("track report");
+    println!(
+        "loop residual {:.1} N, top strand {:+.2} % from the balance",
+        t.loop_force_residual_n.left,
+        100.0 * (t.idler_top_strand_tension_n.left / t.idler_balance_tension_n.left - 1.0)
+    );
     assert!(t.loop_force_residual_n.left < 2e-3 * r.weight_n / 10.0);
     assert_stays_parked(&mut sim);
 }
@@ -378,7 +387,16 @@ fn sprocket_brake_and_drive_api() {
     let w0 = sim.sprocket_rate_rad_s(Side::Left).unwrap();
     println!("braked at {w0} rad/s");
     assert!(w0.abs() < 2e-2, "braked at {w0}");
+    // The scene settles with 8 PGS iterations ([track.settle]); released, the track moves with
+    // [track.solver]'s 16 and its real masses, as in a drive.
+    let iterations = |sim: &Simulation| {
+        sim.world()
+            .integration_parameters
+            .num_internal_pgs_iterations
+    };
+    assert_eq!(iterations(&sim), 8);
     sim.set_sprocket_brake(Side::Left, false);
+    assert_eq!(iterations(&sim), 16);
     sim.set_sprocket_brake(Side::Right, false);
     sim.set_sprocket_speed(Side::Left, Some((0.5, 5e4)));
     sim.set_sprocket_speed(Side::Right, Some((0.5, 5e4)));
@@ -390,13 +408,16 @@ fn sprocket_brake_and_drive_api() {
     assert!((w - 0.5).abs() < 0.05, "driven at {w}");
 }
 
-/// The heavy hybrid vehicle with both tracks (40 kN tensioner, 32 PGS iterations on the track
-/// solver: at 16 its pins stood 0.77 mm apart and its shoes moved 4.4 mm parked). Measured
-/// (release): settled at 3.78 s, pins 0.42 mm, penetration 0.92 mm, parked 5 s: hull 0.04 mm,
-/// shoes 0.06 mm (docs/heavy-6wheel-hybrid.md, "Track").
+/// The heavy hybrid vehicle with both tracks, from the analytic pose (the scene's own start) with its
+/// settle settings (connectors at the shoe's inertial mass, the hull at a tenth of its inertial
+/// mass, 12 PGS iterations instead of the track solver's 32: at 16 with the real masses its pins
+/// stood 0.77 mm apart and its shoes moved 4.4 mm parked). Measured (release): settled at 3.41 s
+/// (818 steps), pins 0.22 mm, penetration 0.78 mm, top strand +0.30 %; parked 5 s: hull 0.10 mm,
+/// shoes 0.03 mm. With the real masses and 32 iterations: 903 steps, pins 0.42 mm, top strand
+/// −0.51 %, parked hull 0.03 mm and shoes 0.17 mm (docs/heavy-6wheel-hybrid.md, "Track").
 #[test]
 fn heavy_hybrid_vehicle_settles_and_stays_parked() {
-    // Top strand against the idler's statics: measured −0.5 %.
+    // Top strand against the idler's statics: measured +0.30 %.
     let (mut sim, r) = settled("heavy-6wheel-hybrid", 5.0);
     assert_track_criteria(&r);
     assert_stays_parked(&mut sim);
