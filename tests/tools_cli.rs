@@ -30,8 +30,14 @@ fn bench_json_has_one_run_per_scene_and_thread_count() {
         assert!((sim - r["steps"].as_f64().unwrap() / 120.0).abs() < 1e-9);
         // A 2-core machine (CI's, this project's) measures how far apart its cores are: a round
         // trip between two threads takes at least a cache line's two transfers, tens of ns.
-        let rt = r["core_round_trip_ns_median"].as_f64().unwrap();
-        assert!(rt > 10.0 && rt < 1e6, "round trip {rt} ns");
+        let (lo, hi) = (
+            r["core_round_trip_ns_min"].as_f64().unwrap(),
+            r["core_round_trip_ns_max"].as_f64().unwrap(),
+        );
+        assert!(
+            10.0 < lo && lo <= hi && hi < 1e6,
+            "round trip {lo}..{hi} ns"
+        );
     }
     // The speedup is the median of each round's own ratio: 1 against itself, and for 2 threads
     // within the spread of the two counts' runs.

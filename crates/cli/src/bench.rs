@@ -48,9 +48,11 @@ pub struct BenchRun {
     /// Median over the rounds of the 1-thread wall time over this one (present when 1 thread is
     /// among the counts measured): above 1, this count is faster.
     speedup_vs_1_thread: Option<f64>,
-    /// Median over the rounds of [`core_round_trip_ns`], measured before each round: how near the
-    /// machine's two cores were while this scene ran.
-    core_round_trip_ns_median: Option<f64>,
+    /// Fastest and slowest over the rounds of [`core_round_trip_ns`], measured before each round,
+    /// ns: how near the machine's two cores were while this scene ran (the same for every thread
+    /// count of a scene).
+    core_round_trip_ns_min: Option<f64>,
+    core_round_trip_ns_max: Option<f64>,
     /// The start pose the scene settles from: `drop` or `statics`.
     initial_pose: &'static str,
     steps: u64,
@@ -79,19 +81,23 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-/// Round trips per [`core_round_trip_ns`] reading: 2–20 ms.
-const ROUND_TRIPS: u32 = 20_000;
-
 /// The mean time for a value to go from one thread to another and back, ns: how near the two cores
-/// are that the parallel solver's workers run on. Its stages end in a hand-over of this kind, a few
-/// thousand times a step. On the shared 2-vCPU machines this project is measured on, it is about
-/// 110 ns in some minutes and 450–650 ns in others (the host places the two vCPUs near or far
-/// apart), and at the longer one 2 threads barely beat 1 (docs/simulation.md, "Threads"). The
-/// bench reports it so that a 2-thread figure can be read against the machine it was taken on.
-/// `None` on a machine with one core, where the two threads would take turns on it.
-pub fn core_round_trip_ns(round_trips: u32) -> Option<f64> {
+/// are that the parallel solver's workers run on. Its stages end in hand-overs of this kind, a few
+/// hundred a step, and its bodies' data moves between the cores alike. On the shared 2-vCPU
+/// machines this project is measured on, it moves from second to second between about 30 ns (the
+/// host runs both vCPUs on one physical core), 65 ns (two cores that share a cache) and 400–500 ns
+/// (cores apart), and 2 threads beat 1 only at the middle one (docs/simulation.md, "Two threads
+/// against one"). The bench reports it so
+/// that a 2-thread figure can be read against the machine it was taken on. The fastest of five
+/// timed batches of 4 000 round trips, after 1 000 untimed ones (which wake the second core and
+/// start its thread). `None` on a machine with one core, where the two threads would take turns
+/// on it.
+pub fn core_round_trip_ns() -> Option<f64> {
     use std::sync::atomic::{AtomicU32, Ordering};
-    if std::thread::available_parallelism().map_or(true, |n| n.get() < 2) || round_trips == 0 {
+    const WARM_UP: u32 = 1_000;
+    const BATCH: u32 = 4_000;
+    const BATCHES: u32 = 5;
+    if std::thread::available_parallelism().map_or(true, |n| n.get() < 2) {
         return None;
     }
     // Odd: the echoing thread's turn; even: the timing thread's.
@@ -101,19 +107,26 @@ pub fn core_round_trip_ns(round_trips: u32) -> Option<f64> {
             std::hint::spin_loop();
         }
     };
+    let round_trip = |i: u32| {
+        ball.store(2 * i + 1, Ordering::Release);
+        wait_for(2 * i + 2);
+    };
     std::thread::scope(|s| {
         s.spawn(|| {
-            for i in 0..round_trips {
+            for i in 0..WARM_UP + BATCHES * BATCH {
                 wait_for(2 * i + 1);
                 ball.store(2 * i + 2, Ordering::Release);
             }
         });
-        let t0 = Instant::now();
-        for i in 0..round_trips {
-            ball.store(2 * i + 1, Ordering::Release);
-            wait_for(2 * i + 2);
-        }
-        Some(1e9 * t0.elapsed().as_secs_f64() / f64::from(round_trips))
+        (0..WARM_UP).for_each(round_trip);
+        (0..BATCHES)
+            .map(|b| {
+                let first = WARM_UP + b * BATCH;
+                let t0 = Instant::now();
+                (first..first + BATCH).for_each(round_trip);
+                1e9 * t0.elapsed().as_secs_f64() / f64::from(BATCH)
+            })
+            .min_by(f64::total_cmp)
     })
 }
 
@@ -148,7 +161,7 @@ fn bench_scene(scene: &Scene, threads: &[u32], repeats: usize) -> Result<Vec<Ben
     let mut samples: Vec<Vec<Sample>> = threads.iter().map(|_| Vec::new()).collect();
     let mut round_trips_ns = Vec::with_capacity(repeats);
     for round in 0..repeats {
-        round_trips_ns.extend(core_round_trip_ns(ROUND_TRIPS));
+        round_trips_ns.extend(core_round_trip_ns());
         let order: Vec<usize> = if round % 2 == 0 {
             (0..threads.len()).collect()
         } else {
@@ -159,7 +172,11 @@ fn bench_scene(scene: &Scene, threads: &[u32], repeats: usize) -> Result<Vec<Ben
         }
     }
     let one_thread = threads.iter().position(|&t| t == 1);
-    let round_trip_ns = (!round_trips_ns.is_empty()).then(|| median(&mut round_trips_ns));
+    round_trips_ns.sort_by(f64::total_cmp);
+    let (rt_min, rt_max) = (
+        round_trips_ns.first().copied(),
+        round_trips_ns.last().copied(),
+    );
     let mut runs = Vec::with_capacity(threads.len());
     for (i, &n) in threads.iter().enumerate() {
         let mut walls: Vec<f64> = samples[i].iter().map(|s| s.wall_s).collect();
@@ -179,7 +196,11 @@ fn bench_scene(scene: &Scene, threads: &[u32], repeats: usize) -> Result<Vec<Ben
         eprintln!(
             "{} on {n} thread(s): {wall_median:.4} s median of {repeats}{}",
             scene.name,
-            round_trip_ns.map_or_else(String::new, |ns| format!(" (cores' round trip {ns:.0} ns)"))
+            rt_min
+                .zip(rt_max)
+                .map_or_else(String::new, |(lo, hi)| format!(
+                    " (cores' round trip {lo:.0}–{hi:.0} ns)"
+                ))
         );
         let report = &samples[i].last().expect("at least one repeat").report;
         runs.push(BenchRun {
@@ -189,7 +210,8 @@ fn bench_scene(scene: &Scene, threads: &[u32], repeats: usize) -> Result<Vec<Ben
             wall_s_min: walls[0],
             wall_s_max: walls[walls.len() - 1],
             speedup_vs_1_thread,
-            core_round_trip_ns_median: round_trip_ns,
+            core_round_trip_ns_min: rt_min,
+            core_round_trip_ns_max: rt_max,
             initial_pose: report.initial_pose,
             steps: report.steps,
             settle_sim_s: report.settle_sim_s,
@@ -252,8 +274,9 @@ pub fn bench(a: BenchArgs) -> Result<()> {
             format!("{:.1}", r.real_time_factor),
             r.speedup_vs_1_thread
                 .map_or_else(|| "-".to_string(), |x| format!("{x:.2}x")),
-            r.core_round_trip_ns_median
-                .map_or_else(|| "-".to_string(), |ns| format!("{ns:.0}")),
+            r.core_round_trip_ns_min
+                .zip(r.core_round_trip_ns_max)
+                .map_or_else(|| "-".to_string(), |(lo, hi)| format!("{lo:.0}-{hi:.0}")),
             r.settled.to_string(),
         ]);
     }
