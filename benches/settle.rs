@@ -1,6 +1,7 @@
-//! Wall time to settle each reference scene without its track, and the paper vehicle with both
-//! tracks, each from its own start pose (a drop, but the paper vehicle without its track, which
-//! starts from the analytic pose): build the world, step until settled.
+//! Wall time to settle each reference scene without its track, and each tracked one with both
+//! tracks on 1 and 2 threads, from the scene's own start pose (without the track a drop, but the
+//! paper vehicle's analytic pose; with it the paper vehicle's drop, the hybrid's and the M113's
+//! analytic pose): build the world, step until settled.
 //! `cargo bench --bench settle`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -39,35 +40,41 @@ fn settle(c: &mut Criterion) {
     group.finish();
 }
 
+/// The reference scenes with a track.
+const TRACKED_SCENES: &[&str] = &[
+    "paper-7wheel-torsion",
+    "heavy-6wheel-hybrid",
+    "m113-double-pin",
+];
+
 fn settle_with_track(c: &mut Criterion) {
     let mut group = c.benchmark_group("settle_track");
     // A tracked settle takes seconds: few samples.
     group.sample_size(10);
-    let path = format!(
-        "{}/scenes/paper-7wheel-torsion.toml",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let scene = tracksim_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    assert!(scene.track.is_some(), "the paper scene has its tracks");
-    let report = Simulation::new(&scene, &SimOptions::default())
-        .and_then(|mut s| s.settle(|_, _| {}))
-        .unwrap_or_else(|e| panic!("paper with tracks: {e}"));
-    assert!(report.settled, "the paper vehicle with its tracks settles");
-    eprintln!(
-        "paper-7wheel-torsion with tracks: {} bodies, {} steps, {:.3} s simulated",
-        report.bodies, report.steps, report.settle_sim_s
-    );
-    for threads in [1, 2] {
-        let options = SimOptions {
-            threads: Some(threads),
-            ..SimOptions::default()
-        };
-        group.bench_function(format!("paper-7wheel-torsion/{threads}-threads"), |b| {
-            b.iter(|| {
-                let mut sim = Simulation::new(&scene, &options).unwrap();
-                sim.settle(|_, _| {}).unwrap()
-            })
-        });
+    for name in TRACKED_SCENES {
+        let path = format!("{}/scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let scene = tracksim_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(scene.track.is_some(), "{name} has its tracks");
+        let report = Simulation::new(&scene, &SimOptions::default())
+            .and_then(|mut s| s.settle(|_, _| {}))
+            .unwrap_or_else(|e| panic!("{name} with tracks: {e}"));
+        assert!(report.settled, "{name} with its tracks settles");
+        eprintln!(
+            "{name} with tracks: from the {} pose, {} bodies, {} steps, {:.3} s simulated",
+            report.initial_pose, report.bodies, report.steps, report.settle_sim_s
+        );
+        for threads in [1, 2] {
+            let options = SimOptions {
+                threads: Some(threads),
+                ..SimOptions::default()
+            };
+            group.bench_function(format!("{name}/{threads}-threads"), |b| {
+                b.iter(|| {
+                    let mut sim = Simulation::new(&scene, &options).unwrap();
+                    sim.settle(|_, _| {}).unwrap()
+                })
+            });
+        }
     }
     group.finish();
 }
