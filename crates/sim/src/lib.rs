@@ -1,10 +1,11 @@
 //! The multibody simulation of tracksim, on rapier3d-f64 0.36.
 //!
 //! This crate owns the rapier world built from a [`tracksim_scene::Scene`]: the bodies (hull, one
-//! road arm and one road wheel per station; the track is not modelled yet and `scene.track` is
-//! ignored), their joints, the flat rigid ground, the suspension torques applied every step, the
-//! sensors (wheel loads, arm angles, spring torques, hull pose), the settle loop with its criteria and
-//! its divergence checks, and the parked-vehicle hold after settling.
+//! road arm and one road wheel per station, and the scene's double-pin track: shoes, end
+//! connectors, sprocket, idler on its tensioner, return rollers), their joints, the ground (rigid,
+//! or Bekker soil patches), the suspension torques applied every step, the sensors (wheel loads,
+//! arm angles, spring torques, hull pose, pin tensions, pad pressures), the settle loop with its
+//! criteria and its divergence checks, the parked-vehicle hold after settling, and the drive-over.
 //!
 //! Modelling, as measured in the rapier prototype (see `README-notes.md`):
 //! - hull: one rigid body in the scene's hull coordinates (origin at the belly centre), mass, centre
@@ -31,6 +32,7 @@
 
 #![warn(missing_docs)]
 
+mod cores;
 mod drive;
 mod error;
 mod options;
@@ -39,6 +41,7 @@ mod soil_contact;
 mod track;
 mod world;
 
+pub use cores::core_round_trip_ns;
 pub use drive::{DRIVE_MAX_PIN_GAP_M, DRIVE_SLACK_S, DriveReport};
 pub use error::SimError;
 pub use options::{SettlingAids, SimOptions};

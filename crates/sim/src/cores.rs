@@ -1,0 +1,65 @@
+//! How near the machine's cores are: what the parallel solver's workers pay at each hand-over.
+
+use std::time::Instant;
+
+/// The mean time for a value to go from one thread to another and back, ns: how near the two cores
+/// are that the parallel solver's workers run on. Its stages end in hand-overs of this kind, a few
+/// hundred a step, and its bodies' data moves between the cores alike. On the shared 2-vCPU
+/// machines this project is measured on, it moves from second to second between 30–90 ns (cores
+/// that share a cache) and 400–500 ns (cores apart, as the host places its two vCPUs), and 2
+/// threads beat 1 at the short one only (docs/simulation.md, "Two threads against one"). `tracksim bench` reports it so that a 2-thread figure can be read against the
+/// machine it was taken on.
+///
+/// The fastest of five timed batches of 4 000 round trips, after 1 000 untimed ones (which wake
+/// the second core and start its thread). `None` on a machine with one core, where the two threads
+/// would take turns on it.
+pub fn core_round_trip_ns() -> Option<f64> {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    const WARM_UP: u32 = 1_000;
+    const BATCH: u32 = 4_000;
+    const BATCHES: u32 = 5;
+    if std::thread::available_parallelism().map_or(true, |n| n.get() < 2) {
+        return None;
+    }
+    // Odd: the echoing thread's turn; even: the timing thread's.
+    let ball = AtomicU32::new(0);
+    let wait_for = |value: u32| {
+        while ball.load(Ordering::Acquire) != value {
+            std::hint::spin_loop();
+        }
+    };
+    let round_trip = |i: u32| {
+        ball.store(2 * i + 1, Ordering::Release);
+        wait_for(2 * i + 2);
+    };
+    std::thread::scope(|s| {
+        s.spawn(|| {
+            for i in 0..WARM_UP + BATCHES * BATCH {
+                wait_for(2 * i + 1);
+                ball.store(2 * i + 2, Ordering::Release);
+            }
+        });
+        (0..WARM_UP).for_each(round_trip);
+        (0..BATCHES)
+            .map(|b| {
+                let first = WARM_UP + b * BATCH;
+                let t0 = Instant::now();
+                (first..first + BATCH).for_each(round_trip);
+                1e9 * t0.elapsed().as_secs_f64() / f64::from(BATCH)
+            })
+            .min_by(f64::total_cmp)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_round_trip_takes_two_cache_line_transfers() {
+        // CI's machines and this project's have two cores. A transfer between cores takes tens to
+        // hundreds of ns; under 5 ns the two threads did not hand anything over, over 100 µs they
+        // took turns on one core.
+        if let Some(ns) = super::core_round_trip_ns() {
+            assert!(5.0 < ns && ns < 1e5, "{ns} ns");
+        }
+    }
+}
