@@ -14,6 +14,19 @@ const SCENES: &[&str] = &[
     "mixed-5wheel-asymmetric",
 ];
 
+/// Settle once, check that it settles and print its start, bodies and steps, so that the README can
+/// quote them beside the time.
+fn report_once(what: &str, scene: &tracksim_scene::Scene) {
+    let report = Simulation::new(scene, &SimOptions::default())
+        .and_then(|mut s| s.settle(|_, _| {}))
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+    assert!(report.settled, "{what} settles");
+    eprintln!(
+        "{what}: from the {} pose, {} bodies, {} steps, {:.3} s simulated",
+        report.initial_pose, report.bodies, report.steps, report.settle_sim_s
+    );
+}
+
 fn settle(c: &mut Criterion) {
     let mut group = c.benchmark_group("settle_no_track");
     group.sample_size(20);
@@ -21,15 +34,7 @@ fn settle(c: &mut Criterion) {
         let path = format!("{}/scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let mut scene = tracksim_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
         scene.track = None;
-        // Report the steps once, so the README can quote them beside the time.
-        let report = Simulation::new(&scene, &SimOptions::default())
-            .and_then(|mut s| s.settle(|_, _| {}))
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(report.settled, "{name} settles");
-        eprintln!(
-            "{name}: from the {} pose, {} steps, {:.3} s simulated",
-            report.initial_pose, report.steps, report.settle_sim_s
-        );
+        report_once(name, &scene);
         group.bench_function(*name, |b| {
             b.iter(|| {
                 let mut sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
@@ -55,14 +60,7 @@ fn settle_with_track(c: &mut Criterion) {
         let path = format!("{}/scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let scene = tracksim_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
         assert!(scene.track.is_some(), "{name} has its tracks");
-        let report = Simulation::new(&scene, &SimOptions::default())
-            .and_then(|mut s| s.settle(|_, _| {}))
-            .unwrap_or_else(|e| panic!("{name} with tracks: {e}"));
-        assert!(report.settled, "{name} with its tracks settles");
-        eprintln!(
-            "{name} with tracks: from the {} pose, {} bodies, {} steps, {:.3} s simulated",
-            report.initial_pose, report.bodies, report.steps, report.settle_sim_s
-        );
+        report_once(&format!("{name} with tracks"), &scene);
         for threads in [1, 2] {
             let options = SimOptions {
                 threads: Some(threads),

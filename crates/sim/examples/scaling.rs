@@ -12,6 +12,8 @@
 
 mod common;
 
+use common::median;
+
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -246,19 +248,6 @@ fn station_variants(stations: u32) -> Res<[Variant; 2]> {
             note: format!("hull {:.2} m, no track", 6.9 + d),
         },
     ])
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 fn loadavg() -> String {

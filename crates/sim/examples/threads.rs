@@ -12,6 +12,8 @@
 
 mod common;
 
+use common::median;
+
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -33,16 +35,6 @@ struct Run {
     threads: u32,
     round_trip_ns: f64,
     wall_s: f64,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 fn measure(rounds: usize) -> Res<Vec<Run>> {
@@ -114,12 +106,12 @@ fn read_csv(file: &str) -> Res<Vec<Run>> {
 
 /// Per scene: the 2-thread settles as (round trip ns, wall over the 1-thread median).
 fn ratios(runs: &[Run], scene: &str) -> Vec<(f64, f64)> {
-    let one = median(
-        runs.iter()
-            .filter(|r| r.scene == scene && r.threads == 1)
-            .map(|r| r.wall_s)
-            .collect(),
-    );
+    let one: Vec<f64> = runs
+        .iter()
+        .filter(|r| r.scene == scene && r.threads == 1)
+        .map(|r| r.wall_s)
+        .collect();
+    let one = median(&one);
     runs.iter()
         .filter(|r| r.scene == scene && r.threads == 2)
         .map(|r| (r.round_trip_ns, r.wall_s / one))
@@ -133,12 +125,18 @@ fn paired_speedup(runs: &[Run], scene: &str) -> f64 {
             .find(|r| r.scene == scene && r.round == round && r.threads == threads)
             .map(|r| r.wall_s)
     };
-    let rounds = runs.iter().filter(|r| r.scene == scene).map(|r| r.round);
-    median(
-        rounds
-            .filter_map(|k| Some(wall(k, 1)? / wall(k, 2)?))
-            .collect::<Vec<_>>(),
-    )
+    let mut rounds: Vec<usize> = runs
+        .iter()
+        .filter(|r| r.scene == scene)
+        .map(|r| r.round)
+        .collect();
+    rounds.sort_unstable();
+    rounds.dedup();
+    let ratios: Vec<f64> = rounds
+        .into_iter()
+        .filter_map(|k| Some(wall(k, 1)? / wall(k, 2)?))
+        .collect();
+    median(&ratios)
 }
 
 fn plot(runs: &[Run], file: &str) -> Res {

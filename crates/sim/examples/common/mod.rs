@@ -1,5 +1,5 @@
 //! What the figure examples share: their command line (`[OUT_DIR] [FONT.ttf]`, defaults
-//! `docs/img` and DejaVu Sans) and the font registration plotters needs.
+//! `docs/img` and DejaVu Sans), the font registration plotters needs, and the median of timings.
 
 use plotters::style::{FontStyle, register_font};
 
@@ -15,4 +15,19 @@ pub fn figure_output() -> Result<String, Box<dyn std::error::Error>> {
     register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| "bad font")?;
     std::fs::create_dir_all(&out)?;
     Ok(out)
+}
+
+/// The median of `v` (NaN when empty). Not every example takes medians.
+#[allow(dead_code)]
+pub fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
