@@ -121,6 +121,18 @@ fn bench_scene(scene: &Scene, threads: &[u32], repeats: usize) -> Result<Vec<Ben
         for i in order {
             samples[i].push(settle_once(scene, threads[i])?);
         }
+        // Progress: a round of a tracked scene takes seconds.
+        let walls: Vec<String> = threads
+            .iter()
+            .zip(&samples)
+            .map(|(n, s)| format!("{n} thread(s) {:.3} s", s[round].wall_s))
+            .collect();
+        eprintln!(
+            "{} round {}/{repeats}: {}",
+            scene.name,
+            round + 1,
+            walls.join(", ")
+        );
     }
     let one_thread = threads.iter().position(|&t| t == 1);
     round_trips_ns.sort_by(f64::total_cmp);
