@@ -363,7 +363,7 @@ fn m113_vehicle_settles_and_stays_parked() {
     let (mut sim, r) = settled("m113-double-pin", 4.0);
     assert_track_criteria(&r);
     // The sensors' balance of the whole loop closes (ground friction counted): measured 7.0 N (0.4 N
-    // with the real masses and 16 iterations), against 17.5 N, 0.2 % of a wheel load.
+    // with the real masses and 16 iterations), against 22.7 N, 0.2 % of a wheel load.
     let t = r.track.as_ref().expect("track report");
     println!(
         "loop residual {:.1} N, top strand {:+.2} % from the balance",
