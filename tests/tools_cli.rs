@@ -29,13 +29,14 @@ fn bench_json_has_one_run_per_scene_and_thread_count() {
         let sim = r["settle_sim_s"].as_f64().unwrap();
         assert!((sim - r["steps"].as_f64().unwrap() / 120.0).abs() < 1e-9);
         // A 2-core machine (CI's, this project's) measures how far apart its cores are: a round
-        // trip between two threads takes at least a cache line's two transfers, tens of ns.
+        // trip between two threads takes at least a cache line's two transfers, tens of ns (and a
+        // few ms when a test beside this one keeps the other core busy).
         let (lo, hi) = (
             r["core_round_trip_ns_min"].as_f64().unwrap(),
             r["core_round_trip_ns_max"].as_f64().unwrap(),
         );
         assert!(
-            10.0 < lo && lo <= hi && hi < 1e6,
+            10.0 < lo && lo <= hi && hi < 1e8,
             "round trip {lo}..{hi} ns"
         );
     }
