@@ -7,26 +7,42 @@ use std::time::Instant;
 /// hundred a step, and its bodies' data moves between the cores alike. On the shared 2-vCPU
 /// machines this project is measured on, it moves from second to second between 30–90 ns (cores
 /// that share a cache) and 400–500 ns (cores apart, as the host places its two vCPUs), and 2
-/// threads beat 1 at the short one only (docs/simulation.md, "Two threads against one"). `tracksim bench` reports it so that a 2-thread figure can be read against the
-/// machine it was taken on.
+/// threads beat 1 at the short one only (docs/simulation.md, "Two threads against one").
+/// `tracksim bench` reports it so that a 2-thread figure can be read against the machine it was
+/// taken on.
 ///
-/// The fastest of five timed batches of 4 000 round trips, after 1 000 untimed ones (which wake
-/// the second core and start its thread). `None` on a machine with one core, where the two threads
-/// would take turns on it.
+/// The fastest of up to five timed batches of 4 000 round trips, after 1 000 untimed ones (which
+/// wake the second core and start its thread); no further batch starts after 50 ms, so that a busy
+/// machine, where the two threads take turns on one core, costs a reading little time. `None` on a
+/// machine with one core.
 pub fn core_round_trip_ns() -> Option<f64> {
-    use std::sync::atomic::{AtomicU32, Ordering};
+    use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+    use std::time::Duration;
     const WARM_UP: u32 = 1_000;
     const BATCH: u32 = 4_000;
     const BATCHES: u32 = 5;
+    const BUDGET: Duration = Duration::from_millis(50);
     if std::thread::available_parallelism().map_or(true, |n| n.get() < 2) {
         return None;
     }
     // Odd: the echoing thread's turn; even: the timing thread's.
     let ball = AtomicU32::new(0);
+    let done = AtomicBool::new(false);
+    // False when the reading ended first. A spinner that waits long yields its core: on a busy
+    // machine the other thread may be waiting for it.
     let wait_for = |value: u32| {
+        let mut spins = 0u32;
         while ball.load(Ordering::Acquire) != value {
+            if done.load(Ordering::Relaxed) {
+                return false;
+            }
+            spins = spins.wrapping_add(1);
+            if spins.is_multiple_of(1024) {
+                std::thread::yield_now();
+            }
             std::hint::spin_loop();
         }
+        true
     };
     let round_trip = |i: u32| {
         ball.store(2 * i + 1, Ordering::Release);
@@ -35,19 +51,26 @@ pub fn core_round_trip_ns() -> Option<f64> {
     std::thread::scope(|s| {
         s.spawn(|| {
             for i in 0..WARM_UP + BATCHES * BATCH {
-                wait_for(2 * i + 1);
+                if !wait_for(2 * i + 1) {
+                    return;
+                }
                 ball.store(2 * i + 2, Ordering::Release);
             }
         });
+        let start = Instant::now();
         (0..WARM_UP).for_each(round_trip);
-        (0..BATCHES)
-            .map(|b| {
-                let first = WARM_UP + b * BATCH;
-                let t0 = Instant::now();
-                (first..first + BATCH).for_each(round_trip);
-                1e9 * t0.elapsed().as_secs_f64() / f64::from(BATCH)
-            })
-            .min_by(f64::total_cmp)
+        let mut fastest = f64::INFINITY;
+        for b in 0..BATCHES {
+            let first = WARM_UP + b * BATCH;
+            let t0 = Instant::now();
+            (first..first + BATCH).for_each(round_trip);
+            fastest = fastest.min(1e9 * t0.elapsed().as_secs_f64() / f64::from(BATCH));
+            if start.elapsed() > BUDGET {
+                break;
+            }
+        }
+        done.store(true, Ordering::Relaxed);
+        Some(fastest)
     })
 }
 
