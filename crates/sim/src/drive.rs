@@ -62,8 +62,8 @@ impl Simulation {
     /// sprockets under speed control (the rate ramps up over `drive.ramp_s`, the torque is limited),
     /// until the hull has covered `drive.distance_m`. The settling aids that drag on absolute
     /// velocities (hull and track-body damping) are switched off; the arm dampers (on the arm rate
-    /// relative to the hull) and the tensioner damper stay; `[track.settle]`'s solver settings and
-    /// connector inertia end ([`Simulation::end_settle_settings`]). `observer(sim, distance_m,
+    /// relative to the hull) and the tensioner damper stay; releasing the sprockets ends
+    /// `[track.settle]`'s settings ([`Simulation::end_settle_settings`]). `observer(sim, distance_m,
     /// fraction)` sees every step and returns whether to go on.
     pub fn drive(
         &mut self,
@@ -86,7 +86,6 @@ impl Simulation {
             mu * 0.5 * self.weight_n() * radius
         });
         self.set_drag_aids(false);
-        self.end_settle_settings();
         let hb = &self.world.bodies[self.hull];
         let x = *hb.rotation() * Vector::X;
         let heading = Vector::new(x.x, x.y, 0.0).normalize();

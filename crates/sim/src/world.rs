@@ -280,11 +280,18 @@ fn hull_mass_properties(h: &tracksim_scene::Hull, scale: f64) -> MassProperties 
     MassProperties::new(v3(&h.cg_m), scale * h.mass_kg, scale * v3(&h.inertia_kg_m2))
 }
 
-/// The hull's damping rates (1/s) of the settling aids keep their fraction of critical when its
-/// inertial mass is `scale` times the real one: the hull's natural frequencies go as
-/// `1/√scale`.
-fn hull_damping_factor(scale: f64) -> f64 {
-    1.0 / scale.sqrt()
+/// The hull's linear and angular damping of the settling aids, 1/s (0 when they are off). They keep
+/// their fraction of critical when its inertial mass is `scale` times the real one: the hull's
+/// natural frequencies go as `1/√scale`.
+fn hull_aid_damping_per_s(aids: &SettlingAids, on: bool, scale: f64) -> (f64, f64) {
+    if !on {
+        return (0.0, 0.0);
+    }
+    let k = 1.0 / scale.sqrt();
+    (
+        k * aids.hull_linear_damping_per_s,
+        k * aids.hull_angular_damping_per_s,
+    )
 }
 
 fn v3(p: &Vector3<f64>) -> Vector {
@@ -477,15 +484,7 @@ impl Simulation {
         let hull_inertia_scale = settle_solver
             .hull_inertial_mass_kg
             .map_or(1.0, |m| m / h.mass_kg);
-        let (lin_d, ang_d) = if aids.enabled {
-            let k = hull_damping_factor(hull_inertia_scale);
-            (
-                k * aids.hull_linear_damping_per_s,
-                k * aids.hull_angular_damping_per_s,
-            )
-        } else {
-            (0.0, 0.0)
-        };
+        let (lin_d, ang_d) = hull_aid_damping_per_s(&aids, aids.enabled, hull_inertia_scale);
         let hull = world.bodies.insert(
             RigidBodyBuilder::dynamic()
                 .pose(hull_pose)
@@ -817,7 +816,8 @@ impl Simulation {
     /// it): back to `[track.solver]`'s PGS iterations, friction in the relax pass only (rapier's
     /// default), the hull and every connector back to their real inertial mass, and the arm
     /// dampers and hull damping of the settling aids back to their values for the real hull.
-    /// [`Simulation::drive`] calls it; without a track, or once called, it changes nothing.
+    /// Releasing a sprocket calls it ([`Simulation::set_sprocket_brake`], as [`Simulation::drive`]
+    /// does); without a track, or once called, it changes nothing.
     pub fn end_settle_settings(&mut self) {
         let p = &mut self.world.integration_parameters;
         p.num_internal_pgs_iterations = self.drive_pgs_iterations;
@@ -866,15 +866,7 @@ impl Simulation {
     pub(crate) fn apply_drag_aids(&mut self) {
         let a = self.aids;
         let on = a.enabled && self.drag_aids_on;
-        let (hl, ha) = if on {
-            let k = hull_damping_factor(self.hull_inertia_scale);
-            (
-                k * a.hull_linear_damping_per_s,
-                k * a.hull_angular_damping_per_s,
-            )
-        } else {
-            (0.0, 0.0)
-        };
+        let (hl, ha) = hull_aid_damping_per_s(&a, on, self.hull_inertia_scale);
         let hull = &mut self.world.bodies[self.hull];
         hull.set_linear_damping(hl);
         hull.set_angular_damping(ha);

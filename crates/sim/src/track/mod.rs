@@ -538,9 +538,10 @@ impl crate::Simulation {
             .fold(0.0, f64::max)
     }
 
-    /// Brake (lock) or release a sprocket. Sprockets start braked. A release ends
-    /// `[track.settle]`'s settling settings ([`crate::Simulation::end_settle_settings`]): the track is
-    /// about to move, with its real masses and iterations.
+    /// Brake (lock) or release a sprocket. Sprockets start braked, and a braked one cannot turn
+    /// whatever drive acts on it, so the release is where the track starts to move: it ends
+    /// `[track.settle]`'s settling settings ([`crate::Simulation::end_settle_settings`]), for the
+    /// real masses and iterations.
     pub fn set_sprocket_brake(&mut self, side: Side, braked: bool) {
         if !braked {
             self.end_settle_settings();
@@ -554,23 +555,16 @@ impl crate::Simulation {
     /// Explicit drive torque on a (released) sprocket about the hull's +y axis, N·m (reacted on the
     /// hull). A positive torque turns the sprocket so that its top moves backwards (−x) relative to
     /// the hull, i.e. the bottom run moves forwards under the hull and the vehicle is driven
-    /// backwards; use a negative torque to drive forwards. Applied each step until changed. A
-    /// torque other than zero ends the settling settings, as a release does.
+    /// backwards; use a negative torque to drive forwards. Applied each step until changed.
     pub fn set_sprocket_drive_torque(&mut self, side: Side, torque_nm: f64) {
-        if torque_nm != 0.0 {
-            self.end_settle_settings();
-        }
         if let Some(t) = self.tracks.iter_mut().find(|t| t.side == side) {
             t.sprocket.drive_torque_nm = torque_nm;
         }
     }
 
     /// A velocity motor on a (released) sprocket: target rate about hull +y (rad/s) with a torque
-    /// limit (N·m); `None` removes it. A target ends the settling settings, as a release does.
+    /// limit (N·m); `None` removes it.
     pub fn set_sprocket_speed(&mut self, side: Side, target: Option<(f64, f64)>) {
-        if target.is_some() {
-            self.end_settle_settings();
-        }
         let (world, tracks) = (&mut self.world, &mut self.tracks);
         if let Some(t) = tracks.iter_mut().find(|t| t.side == side) {
             t.sprocket.set_speed(world, target);
