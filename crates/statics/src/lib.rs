@@ -20,8 +20,13 @@ mod equilibrium;
 mod error;
 mod pose;
 pub mod stiffness;
+pub mod track;
 
 pub use design::{DesignResult, DesignTarget, design};
 pub use equilibrium::{Equilibrium, Residual, StationLoad, solve, station_load};
 pub use error::StaticsError;
 pub use pose::{HullPose, contact_angle};
+pub use track::{
+    PerSideStrandTensions, StrandTensions, TrackEquilibrium, solve_with_track,
+    solve_with_track_tensions,
+};
