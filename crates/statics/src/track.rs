@@ -1056,6 +1056,7 @@ fn solve_impl(
         .collect::<Result<_, _>>()?;
     let mut closures = 0;
     let mut iterations = 0;
+    let mut prev: Option<(Vec<f64>, Vec<f64>)> = None;
     loop {
         let (xn, eval, its) = problem.newton(x, &ext)?;
         x = xn;
@@ -1084,7 +1085,27 @@ fn solve_impl(
             }
             return finish(&problem, x, eval, iterations, closures);
         }
-        ext = new_ext;
+        // Secant on each side's closure residual `r = closure(x) − x` (the plain iteration
+        // contracts by only ~0.5–0.8 a pass), kept within ten plain steps.
+        let half = 0.5 * track.tensioner.travel_m;
+        let next: Vec<f64> = (0..ext.len())
+            .map(|k| {
+                let r = new_ext[k] - ext[k];
+                let step = match prev {
+                    Some((ref e0, ref r0)) if (r - r0[k]).abs() > 1e-15 => {
+                        let s: f64 = -r * (ext[k] - e0[k]) / (r - r0[k]);
+                        s.clamp(-10.0 * r.abs(), 10.0 * r.abs())
+                    }
+                    _ => r,
+                };
+                (ext[k] + step).clamp(-half, half)
+            })
+            .collect();
+        prev = Some((
+            ext.clone(),
+            new_ext.iter().zip(&ext).map(|(a, b)| a - b).collect(),
+        ));
+        ext = next;
     }
 }
 
