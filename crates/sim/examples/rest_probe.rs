@@ -133,7 +133,19 @@ fn main() {
             );
         }
     }
-    // Contact forces on chosen bodies (CONTACTS=connector_L44,…): per partner, world x and z, N.
+    print_contacts(&sim, &names);
+    println!(
+        "{:.2} s wall for {:.2} s sim",
+        wall.elapsed().as_secs_f64(),
+        sim.time_s()
+    );
+}
+
+/// Contact forces on chosen bodies (`CONTACTS=connector_L44,…`): per partner, world x and z, N.
+fn print_contacts(
+    sim: &tracksim_sim::Simulation,
+    names: &[(String, rapier3d_f64::prelude::RigidBodyHandle)],
+) {
     if let Ok(w) = std::env::var("CONTACTS") {
         let world = sim.world();
         let dt = sim.dt_s();
@@ -165,9 +177,4 @@ fn main() {
             println!("{line}");
         }
     }
-    println!(
-        "{:.2} s wall for {:.2} s sim",
-        wall.elapsed().as_secs_f64(),
-        sim.time_s()
-    );
 }

@@ -88,46 +88,7 @@ fn main() -> Res {
         }))?;
         root.present()?;
     }
-    // Tension around the loop.
-    {
-        let file = format!("{out}/track-tension.png");
-        let root = BitMapBackend::new(&file, (1200, 420)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let tl = &t.tension_n.left;
-        let tmax = tl.iter().copied().fold(0.0, f64::max) * 1.1;
-        let mut c = ChartBuilder::on(&root)
-            .caption(
-                format!(
-                    "tension at each pin, left loop (pins 1–{} from the rear road wheel, forwards along the bottom run); tensioner {:.1} kN",
-                    tl.len(),
-                    t.tensioner_force_n.left / 1e3
-                ),
-                ("sans-serif", 18),
-            )
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..tl.len() as f64, 0f64..tmax / 1e3)?;
-        c.configure_mesh()
-            .x_desc("pin")
-            .y_desc("tension, kN")
-            .draw()?;
-        c.draw_series(LineSeries::new(
-            tl.iter()
-                .enumerate()
-                .map(|(j, v)| (j as f64 + 1.0, v / 1e3)),
-            &BLUE,
-        ))?;
-        let k = t.idler_balance_tension_n.left;
-        c.draw_series(LineSeries::new(
-            [(0.0, k / 1e3), (tl.len() as f64, k / 1e3)],
-            RED.stroke_width(1),
-        ))?
-        .label("tensioner balance (top strand)")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
-        c.configure_series_labels().border_style(BLACK).draw()?;
-        root.present()?;
-    }
+    plot_tension(&out, &t)?;
 
     // Loads: with the track, without it, the statics (bare and track-augmented), Table 1.
     let mut bare = scene.clone();
@@ -175,5 +136,47 @@ fn main() -> Res {
         t.idler_top_strand_tension_n.left,
         t.idler_balance_tension_n.left
     );
+    Ok(())
+}
+
+/// The tension at each pin around the left loop, with the tensioner's balance.
+fn plot_tension(out: &str, t: &tracksim_sim::TrackReport) -> Res {
+    let file = format!("{out}/track-tension.png");
+    let root = BitMapBackend::new(&file, (1200, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let tl = &t.tension_n.left;
+    let tmax = tl.iter().copied().fold(0.0, f64::max) * 1.1;
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "tension at each pin, left loop (pins 1–{} from the rear road wheel, forwards along the bottom run); tensioner {:.1} kN",
+                tl.len(),
+                t.tensioner_force_n.left / 1e3
+            ),
+            ("sans-serif", 18),
+        )
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0f64..tl.len() as f64, 0f64..tmax / 1e3)?;
+    c.configure_mesh()
+        .x_desc("pin")
+        .y_desc("tension, kN")
+        .draw()?;
+    c.draw_series(LineSeries::new(
+        tl.iter()
+            .enumerate()
+            .map(|(j, v)| (j as f64 + 1.0, v / 1e3)),
+        &BLUE,
+    ))?;
+    let k = t.idler_balance_tension_n.left;
+    c.draw_series(LineSeries::new(
+        [(0.0, k / 1e3), (tl.len() as f64, k / 1e3)],
+        RED.stroke_width(1),
+    ))?
+    .label("tensioner balance (top strand)")
+    .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+    c.configure_series_labels().border_style(BLACK).draw()?;
+    root.present()?;
     Ok(())
 }
