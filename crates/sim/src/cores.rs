@@ -3,18 +3,13 @@
 use std::time::Instant;
 
 /// The mean time for a value to go from one thread to another and back, ns: how near the two cores
-/// are that the parallel solver's workers run on. Its stages end in hand-overs of this kind, a few
-/// hundred a step, and its bodies' data moves between the cores alike. On the shared 2-vCPU
-/// machines this project is measured on, it moves from second to second between 30–90 ns (cores
-/// that share a cache) and 400–500 ns (cores apart, as the host places its two vCPUs), and 2
-/// threads beat 1 at the short one only (docs/simulation.md, "Two threads against one").
-/// `tracksim bench` reports it so that a 2-thread figure can be read against the machine it was
-/// taken on.
+/// are that the parallel solver's workers run on (its stages end in hand-overs of this kind, a few
+/// hundred a step). `tracksim bench` reports it so that a 2-thread figure can be read against the
+/// machine it was taken on (docs/simulation.md, "Two threads against one").
 ///
-/// The fastest of up to five timed batches of 4 000 round trips, after 1 000 untimed ones (which
-/// wake the second core and start its thread); no further batch starts after 50 ms, so that a busy
-/// machine, where the two threads take turns on one core, costs a reading little time. `None` on a
-/// machine with one core.
+/// The fastest of up to five timed batches of 4 000 round trips, after 1 000 untimed ones that wake
+/// the second core; no batch starts after 50 ms, so that a busy machine costs a reading little
+/// time. `None` on a machine with one core.
 pub fn core_round_trip_ns() -> Option<f64> {
     use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
     use std::time::Duration;

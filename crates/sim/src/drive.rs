@@ -4,7 +4,6 @@
 
 use std::time::Instant;
 
-use rapier3d_f64::math::Vector;
 use tracksim_scene::{Drive, Side};
 
 use crate::{SimError, Simulation};
@@ -14,15 +13,6 @@ pub const DRIVE_MAX_PIN_GAP_M: f64 = 0.02;
 /// A drive that has not covered its distance within `distance / speed + ramp + this` stops with an
 /// error (the sprockets slip or stall), s.
 pub const DRIVE_SLACK_S: f64 = 10.0;
-
-/// Where a drive started.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct DriveOrigin {
-    /// World position of the hull origin at the start.
-    origin: Vector,
-    /// Unit horizontal heading of the hull's x axis at the start.
-    heading: Vector,
-}
 
 /// Result of [`Simulation::drive`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -52,10 +42,7 @@ pub struct DriveReport {
 impl Simulation {
     /// Distance driven since [`Simulation::drive`] started (0 before), m.
     pub fn drive_distance_m(&self) -> f64 {
-        match &self.drive_origin {
-            None => 0.0,
-            Some(d) => (self.world.bodies[self.hull].translation() - d.origin).dot(d.heading),
-        }
+        self.hull.drive_distance_m(&self.world)
     }
 
     /// Drive the vehicle forward as `drive` says: release the sprocket brakes and put both
@@ -86,15 +73,8 @@ impl Simulation {
             mu * 0.5 * self.weight_n() * radius
         });
         self.set_drag_aids(false);
-        let hb = &self.world.bodies[self.hull];
-        let x = *hb.rotation() * Vector::X;
-        let heading = Vector::new(x.x, x.y, 0.0).normalize();
-        self.drive_origin = Some(DriveOrigin {
-            origin: hb.translation(),
-            heading,
-        });
-        // The hull will travel: widen the excursion check by the distance.
-        self.excursion_allowance_m = drive.distance_m + 1.0;
+        // The hull will travel: the distance along its heading, and the excursion check widened.
+        self.hull.start_drive(&self.world, drive.distance_m);
         for side in [Side::Left, Side::Right] {
             self.set_sprocket_brake(side, false);
         }

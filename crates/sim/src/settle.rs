@@ -204,10 +204,6 @@ impl Window {
 }
 
 impl Simulation {
-    fn loads(&self) -> Vec<f64> {
-        self.stations.iter().map(|s| s.load_n).collect()
-    }
-
     /// Step until the vehicle is at rest per `scene.settle`, or `settle.max_time_s` of simulated
     /// time has passed (then `settled` is false; that is not an error).
     ///

@@ -29,7 +29,6 @@ pub(crate) struct IdlerPart {
 }
 
 /// Build the idler at extension `x0` (the loop's closure).
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn add_idler(
     world: &mut PhysicsWorld,
     hull: RigidBodyHandle,
@@ -61,7 +60,7 @@ pub(crate) fn add_idler(
             .can_sleep(false),
     );
     let (treads, _flanks) =
-        super::twin_wheel_colliders(world, body, id.radius_m, id.width_m, id.twin_gap_m);
+        crate::bodies::twin_wheel_colliders(world, body, id.radius_m, id.width_m, id.twin_gap_m);
     // Frame x along the travel, y the axle: free LinX (slide) and AngY (spin).
     let rot = plane_rotation(d);
     let half = 0.5 * t.tensioner.travel_m;

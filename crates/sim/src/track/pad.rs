@@ -14,10 +14,12 @@
 //! - where on the loop it is ([`TrackRun`]) and which wheel stands on it.
 
 use rapier3d_f64::prelude::*;
-use tracksim_scene::Side;
 
 use super::sensors::{self, ChainForces};
-use crate::Simulation;
+use super::side::TrackSide;
+use crate::bodies::side_letter;
+use crate::station::RoadStation;
+use crate::terrain::{PadFootprint, PadGroundSource};
 
 /// Which part of the loop a shoe is in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -49,84 +51,6 @@ impl TrackRun {
             TrackRun::Front => "front",
             TrackRun::Rear => "rear",
         }
-    }
-}
-
-/// The pad's footprint and the rigid ground's contact force on it, for a [`PadGroundSource`].
-#[derive(Clone, Debug)]
-pub struct PadFootprint {
-    /// World position of the pad's ground face centre, m.
-    pub centre_m: [f64; 3],
-    /// World direction of the pad's outward normal (from the wheel path towards the ground face).
-    pub outward: [f64; 3],
-    /// World direction along the track (rear pin to front pin).
-    pub along: [f64; 3],
-    /// Pad length along the track, m.
-    pub length_m: f64,
-    /// Pad width across the track, m.
-    pub width_m: f64,
-    /// Normal force of the rigid ground on the ground face from the solver's contacts, N (world z,
-    /// positive upwards).
-    pub rigid_contact_n: f64,
-    /// Vertical force of the soil on the shoe in the last step, N: the sum of the node pressures
-    /// under its ground face times the nodes' areas (0 off the soil patches).
-    pub soil_contact_n: f64,
-}
-
-/// What the platform reads when it faces the ground.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct PlatformDown {
-    /// Normal force of the ground on the pad, N.
-    pub force_n: f64,
-    /// Mean pressure over the footprint, Pa.
-    pub pressure_pa: f64,
-}
-
-impl PlatformDown {
-    /// A normal force and its mean pressure over the pad's footprint.
-    pub fn over_footprint(force_n: f64, pad: &PadFootprint) -> PlatformDown {
-        PlatformDown {
-            force_n,
-            pressure_pa: force_n / (pad.length_m * pad.width_m),
-        }
-    }
-}
-
-/// Where the platform-down reading comes from: the rigid ground's contacts ([`RigidGround`]), or
-/// a soil model that sums its node pressures under the footprint.
-pub trait PadGroundSource: Send {
-    /// Name written in the trace (`rigid`, `soil`, …).
-    fn name(&self) -> &'static str;
-    /// The ground's force and mean pressure on the pad now.
-    fn platform_down(&self, pad: &PadFootprint) -> PlatformDown;
-}
-
-/// The rigid halfspace: the solver's ground contact force on the ground face, over the footprint.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct RigidGround;
-
-impl PadGroundSource for RigidGround {
-    fn name(&self) -> &'static str {
-        "rigid"
-    }
-    fn platform_down(&self, pad: &PadFootprint) -> PlatformDown {
-        PlatformDown::over_footprint(pad.rigid_contact_n, pad)
-    }
-}
-
-/// Soil patches in the ground: the soil's node pressures under the pad's ground face (summed by the
-/// grid as the shoe's soil force), plus the rigid contacts where the pad stands off the patches
-/// (a pad straddling a patch edge gets both, each on its part). The pressure is that force over
-/// the footprint.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct SoilGround;
-
-impl PadGroundSource for SoilGround {
-    fn name(&self) -> &'static str {
-        "soil"
-    }
-    fn platform_down(&self, pad: &PadFootprint) -> PlatformDown {
-        PlatformDown::over_footprint(pad.rigid_contact_n + pad.soil_contact_n, pad)
     }
 }
 
@@ -178,227 +102,237 @@ pub struct WheelOnShoe {
     pub offset_m: f64,
 }
 
-/// Resolved choice of the pad in a built simulation.
+/// The instrumented shoe of a built simulation, and where its platform-down reading comes from.
 pub(crate) struct PadChoice {
-    /// Index into `Simulation::tracks`.
+    /// Index into the simulation's tracks.
     pub(crate) track: usize,
     /// 0-based shoe index.
     pub(crate) shoe: usize,
     pub(crate) source: Box<dyn PadGroundSource>,
 }
 
+impl PadChoice {
+    /// The pad's body name (`shoe_L12`).
+    pub(crate) fn body_name(&self, side: &TrackSide) -> String {
+        format!("shoe_{}{}", side_letter(side.side), self.shoe + 1)
+    }
+}
+
+/// What a pad reading needs besides the world and the loop.
+pub(crate) struct PadContext<'a> {
+    pub(crate) hull: RigidBodyHandle,
+    pub(crate) time_s: f64,
+    /// Distance driven since the drive-over started (0 before), m.
+    pub(crate) distance_m: f64,
+    /// The soil's vertical force on the pad's shoe in the last step, N.
+    pub(crate) soil_contact_n: f64,
+    /// The vehicle's body names, by handle.
+    pub(crate) body_name: &'a dyn Fn(RigidBodyHandle) -> Option<&'a str>,
+}
+
 fn arr(v: Vector) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
-impl Simulation {
-    /// The instrumented pad's body name (`shoe_L12`), when the scene has one and the track is
-    /// simulated.
-    pub fn instrumented_pad_body(&self) -> Option<String> {
-        let p = self.pad.as_ref()?;
-        let letter = match self.tracks[p.track].side {
-            Side::Left => 'L',
-            Side::Right => 'R',
-        };
-        Some(format!("shoe_{letter}{}", p.shoe + 1))
-    }
+/// The instrumented pad's reading from the last step.
+pub(crate) fn read(
+    world: &PhysicsWorld,
+    side: &TrackSide,
+    p: &PadChoice,
+    cx: &PadContext<'_>,
+) -> PadReading {
+    let dt = world.integration_parameters.dt;
+    let link = &side.links[p.shoe];
+    let pose = *world.bodies[link.shoe].position();
+    let ez = pose.rotation * Vector::Z;
+    let ex = pose.rotation * Vector::X;
+    let (up, on_pad) = platform_up(world, side, p.shoe, cx);
 
-    /// Replace the platform-down source (the rigid ground's contacts by default), e.g. by a soil
-    /// model's node pressures.
-    pub fn set_pad_ground_source(&mut self, source: Box<dyn PadGroundSource>) {
-        if let Some(p) = self.pad.as_mut() {
-            p.source = source;
+    // Platform down.
+    let rigid = sensors::ground_force(world, link.ground_face, side.ground, dt);
+    let t = &side.track;
+    let face = pose.transform_point(Vector::new(
+        0.0,
+        0.0,
+        0.5 * t.pad_thickness_m - t.thickness_m(),
+    ));
+    let down = p.source.platform_down(&PadFootprint {
+        centre_m: arr(face),
+        outward: arr(-ez),
+        along: arr(ex),
+        length_m: t.pad_length_m,
+        width_m: t.width_m,
+        rigid_contact_n: rigid,
+        soil_contact_n: cx.soil_contact_n,
+    });
+
+    // Link tension: the mean of the two pin forces on the shoe along its pin line.
+    let ChainForces { force_n, dirs, .. } = sensors::chain_forces(world, cx.hull, side, dt);
+    let nb = side.chain.len();
+    let j = 2 * p.shoe;
+    let (rear, front) = (force_n[(j + nb - 1) % nb], force_n[j]);
+    let u = dirs[j];
+    let link_tension = -0.5 * ((rear[0] + front[0]) * u[0] + (rear[1] + front[1]) * u[1]);
+
+    let hull = &world.bodies[cx.hull];
+    let c = hull.position().inverse().transform_point(pose.translation);
+    PadReading {
+        time_s: cx.time_s,
+        distance_m: cx.distance_m,
+        side: side.side.name(),
+        shoe: p.shoe as u32 + 1,
+        body: p.body_name(side),
+        platform_up_n: up,
+        platform_down_n: down.force_n,
+        pressure_pa: down.pressure_pa,
+        ground_source: p.source.name(),
+        link_tension_n: link_tension,
+        run: track_run(world, cx.hull, side, p.shoe),
+        on_pad: on_pad.join(","),
+        hull_x_m: c.x,
+        hull_z_m: c.z,
+    }
+}
+
+/// Platform up: the contacts on shoe `k`'s steel pad from anything but the ground, along the pad's
+/// normal, and the names of the bodies pressing on it.
+fn platform_up<'a>(
+    world: &PhysicsWorld,
+    side: &TrackSide,
+    k: usize,
+    cx: &PadContext<'a>,
+) -> (f64, Vec<&'a str>) {
+    let dt = world.integration_parameters.dt;
+    let link = &side.links[k];
+    let ez = world.bodies[link.shoe].position().rotation * Vector::Z;
+    let steel = link.shoe_colliders[0];
+    let mut up = 0.0;
+    let mut on_pad: Vec<&str> = Vec::new();
+    for pair in world.narrow_phase.contact_pairs_with(steel) {
+        let other = if pair.collider1 == steel {
+            pair.collider2
+        } else {
+            pair.collider1
+        };
+        if other == side.ground {
+            continue;
+        }
+        let sign = if pair.collider2 == steel { 1.0 } else { -1.0 };
+        let mut f = Vector::ZERO;
+        for man in pair.solver_manifolds() {
+            let n = man.data.normal;
+            for sc in &man.data.solver_contacts {
+                let idx = sc.contact_indices()[0] as usize;
+                if let Some(pt) = man.points.get(idx) {
+                    f += n * (sign * pt.data.impulse / dt);
+                }
+            }
+        }
+        let fn_ = -f.dot(ez);
+        if fn_ > 0.0 {
+            up += fn_;
+            if let Some(name) = world.colliders[other]
+                .parent()
+                .and_then(|b| (cx.body_name)(b))
+                && !on_pad.contains(&name)
+            {
+                on_pad.push(name);
+            }
         }
     }
+    (up, on_pad)
+}
 
-    /// The instrumented pad's reading from the last step (`None` without one).
-    pub fn instrumented_pad(&self) -> Option<PadReading> {
-        let p = self.pad.as_ref()?;
-        let side = &self.tracks[p.track];
-        let dt = self.dt_s();
-        let world = &self.world;
-        let link = &side.links[p.shoe];
-        let shoe = &world.bodies[link.shoe];
-        let pose = *shoe.position();
-        let ez = pose.rotation * Vector::Z;
-        let ex = pose.rotation * Vector::X;
-
-        // Platform up: contacts on the steel pad from anything but the ground.
-        let steel = link.shoe_colliders[0];
-        let mut up = 0.0;
-        let mut on_pad: Vec<&str> = Vec::new();
-        for pair in world.narrow_phase.contact_pairs_with(steel) {
-            let other = if pair.collider1 == steel {
-                pair.collider2
-            } else {
-                pair.collider1
-            };
-            if other == side.ground {
-                continue;
-            }
-            let sign = if pair.collider2 == steel { 1.0 } else { -1.0 };
+/// Every road wheel of `stations` on the loop's side: its normal force on every shoe it stands on,
+/// from the last step.
+pub(crate) fn wheels_on_shoes(
+    world: &PhysicsWorld,
+    side: &TrackSide,
+    stations: &[RoadStation],
+) -> Vec<WheelOnShoe> {
+    let dt = world.integration_parameters.dt;
+    let mut out = Vec::new();
+    for st in stations.iter().filter(|s| s.st.side == side.side) {
+        let Some(wheel) = st
+            .wheel_colliders
+            .first()
+            .and_then(|c| world.colliders[*c].parent())
+        else {
+            continue;
+        };
+        let wc = world.bodies[wheel].translation();
+        for (k, link) in side.links.iter().enumerate() {
+            let steel = link.shoe_colliders[0];
+            let pose = *world.bodies[link.shoe].position();
+            let ez = pose.rotation * Vector::Z;
             let mut f = Vector::ZERO;
-            for man in pair.solver_manifolds() {
-                let n = man.data.normal;
-                for sc in &man.data.solver_contacts {
-                    let idx = sc.contact_indices()[0] as usize;
-                    if let Some(pt) = man.points.get(idx) {
-                        f += n * (sign * pt.data.impulse / dt);
-                    }
+            for c in &st.wheel_colliders {
+                if let Some(pair) = world.narrow_phase.contact_pair(steel, *c) {
+                    let sign = if pair.collider2 == steel { 1.0 } else { -1.0 };
+                    f += pair.total_impulse() * (sign / dt);
                 }
             }
             let fn_ = -f.dot(ez);
             if fn_ > 0.0 {
-                up += fn_;
-                if let Some(name) = world.colliders[other]
-                    .parent()
-                    .and_then(|b| self.body_name(b))
-                    && !on_pad.contains(&name)
-                {
-                    on_pad.push(name);
-                }
+                let ex = pose.rotation * Vector::X;
+                out.push(WheelOnShoe {
+                    station: st.label.clone(),
+                    shoe: k as u32 + 1,
+                    force_n: fn_,
+                    offset_m: (wc - pose.translation).dot(ex),
+                });
             }
         }
-
-        // Platform down.
-        let rigid = sensors::ground_force(world, link.ground_face, side.ground, dt);
-        let t = &side.track;
-        let face = pose.transform_point(Vector::new(
-            0.0,
-            0.0,
-            0.5 * t.pad_thickness_m - t.thickness_m(),
-        ));
-        let soil = self
-            .soil
-            .as_ref()
-            .and_then(|soil| soil.state_of(crate::soil_contact::SoilOwner::Shoe(side.side, p.shoe)))
-            .map_or(0.0, |s| s.force_n[2]);
-        let down = p.source.platform_down(&PadFootprint {
-            centre_m: arr(face),
-            outward: arr(-ez),
-            along: arr(ex),
-            length_m: t.pad_length_m,
-            width_m: t.width_m,
-            rigid_contact_n: rigid,
-            soil_contact_n: soil,
-        });
-
-        // Link tension: the mean of the two pin forces on the shoe along its pin line.
-        let ChainForces { force_n, dirs, .. } = sensors::chain_forces(world, self.hull, side, dt);
-        let nb = side.chain.len();
-        let j = 2 * p.shoe;
-        let (rear, front) = (force_n[(j + nb - 1) % nb], force_n[j]);
-        let u = dirs[j];
-        let link_tension = -0.5 * ((rear[0] + front[0]) * u[0] + (rear[1] + front[1]) * u[1]);
-
-        let hull = &world.bodies[self.hull];
-        let inv = hull.position().inverse();
-        let c = inv.transform_point(pose.translation);
-        Some(PadReading {
-            time_s: self.time_s,
-            distance_m: self.drive_distance_m(),
-            side: side.side.name(),
-            shoe: p.shoe as u32 + 1,
-            body: self.instrumented_pad_body().unwrap_or_default(),
-            platform_up_n: up,
-            platform_down_n: down.force_n,
-            pressure_pa: down.pressure_pa,
-            ground_source: p.source.name(),
-            link_tension_n: link_tension,
-            run: self.track_run(p.track, p.shoe),
-            on_pad: on_pad.join(","),
-            hull_x_m: c.x,
-            hull_z_m: c.z,
-        })
     }
+    out
+}
 
-    /// Every road wheel's normal force on every shoe it stands on, for track `track` (0 left,
-    /// 1 right), from the last step.
-    pub(crate) fn wheels_on_shoes(&self, track: usize) -> Vec<WheelOnShoe> {
-        let side = &self.tracks[track];
-        let dt = self.dt_s();
-        let world = &self.world;
-        let mut out = Vec::new();
-        for st in self.stations.iter().filter(|s| s.st.side == side.side) {
-            let Some(wheel) = st
-                .wheel_colliders
-                .first()
-                .and_then(|c| world.colliders[*c].parent())
-            else {
-                continue;
-            };
-            let wc = world.bodies[wheel].translation();
-            for (k, link) in side.links.iter().enumerate() {
-                let steel = link.shoe_colliders[0];
-                let pose = *world.bodies[link.shoe].position();
-                let ez = pose.rotation * Vector::Z;
-                let mut f = Vector::ZERO;
-                for c in &st.wheel_colliders {
-                    if let Some(pair) = world.narrow_phase.contact_pair(steel, *c) {
-                        let sign = if pair.collider2 == steel { 1.0 } else { -1.0 };
-                        f += pair.total_impulse() * (sign / dt);
-                    }
-                }
-                let fn_ = -f.dot(ez);
-                if fn_ > 0.0 {
-                    let ex = pose.rotation * Vector::X;
-                    out.push(WheelOnShoe {
-                        station: st.label.clone(),
-                        shoe: k as u32 + 1,
-                        force_n: fn_,
-                        offset_m: (wc - pose.translation).dot(ex),
-                    });
-                }
-            }
-        }
-        out
+/// Which part of its loop shoe `k` (0-based) is in now.
+pub(crate) fn track_run(
+    world: &PhysicsWorld,
+    hull: RigidBodyHandle,
+    side: &TrackSide,
+    k: usize,
+) -> TrackRun {
+    let hull = &world.bodies[hull];
+    let inv = hull.position().inverse();
+    let t = &side.track;
+    let nb = side.chain.len();
+    let rear_pin = &side.pins[(2 * k + nb - 1) % nb];
+    let front_pin = &side.pins[2 * k];
+    let pr = inv.transform_point(
+        world.bodies[rear_pin.body2]
+            .position()
+            .transform_point(rear_pin.anchor2),
+    );
+    let pf = inv.transform_point(
+        world.bodies[front_pin.body1]
+            .position()
+            .transform_point(front_pin.anchor1),
+    );
+    let tol = 0.005 + 0.02 * t.pitch_m;
+    let on_circle = |centre: Vector, r: f64| {
+        let d = |p: Vector| ((p.x - centre.x).hypot(p.z - centre.z) - r).abs();
+        d(pr) < tol && d(pf) < tol
+    };
+    let sp = inv.transform_point(world.bodies[side.sprocket.body].translation());
+    if on_circle(sp, t.sprocket.pitch_radius_m) {
+        return TrackRun::Sprocket;
     }
-
-    /// Which part of its loop shoe `k` (0-based) of track `track` is in now.
-    pub(crate) fn track_run(&self, track: usize, k: usize) -> TrackRun {
-        let side = &self.tracks[track];
-        let world = &self.world;
-        let hull = &world.bodies[self.hull];
-        let inv = hull.position().inverse();
-        let t = &side.track;
-        let nb = side.chain.len();
-        let rear_pin = &side.pins[(2 * k + nb - 1) % nb];
-        let front_pin = &side.pins[2 * k];
-        let pr = inv.transform_point(
-            world.bodies[rear_pin.body2]
-                .position()
-                .transform_point(rear_pin.anchor2),
-        );
-        let pf = inv.transform_point(
-            world.bodies[front_pin.body1]
-                .position()
-                .transform_point(front_pin.anchor1),
-        );
-        let tol = 0.005 + 0.02 * t.pitch_m;
-        let on_circle = |centre: Vector, r: f64| {
-            let d = |p: Vector| ((p.x - centre.x).hypot(p.z - centre.z) - r).abs();
-            d(pr) < tol && d(pf) < tol
-        };
-        let sp = inv.transform_point(world.bodies[side.sprocket.body].translation());
-        if on_circle(sp, t.sprocket.pitch_radius_m) {
-            return TrackRun::Sprocket;
-        }
-        let id = inv.transform_point(world.bodies[side.idler.body].translation());
-        let r_idler =
-            (t.idler.radius_m + 0.5 * t.pad_thickness_m).hypot(0.5 * t.shoe_pin_spacing_m);
-        if on_circle(id, r_idler) {
-            return TrackRun::Idler;
-        }
-        let shoe = &world.bodies[side.links[k].shoe];
-        let inside = hull.rotation().inverse() * (*shoe.rotation() * Vector::Z);
-        if inside.z > 0.5 {
-            TrackRun::Bottom
-        } else if inside.z < -0.5 {
-            TrackRun::Top
-        } else if 0.5 * (pr.x + pf.x) > 0.0 {
-            TrackRun::Front
-        } else {
-            TrackRun::Rear
-        }
+    let id = inv.transform_point(world.bodies[side.idler.body].translation());
+    let r_idler = (t.idler.radius_m + 0.5 * t.pad_thickness_m).hypot(0.5 * t.shoe_pin_spacing_m);
+    if on_circle(id, r_idler) {
+        return TrackRun::Idler;
+    }
+    let shoe = &world.bodies[side.links[k].shoe];
+    let inside = hull.rotation().inverse() * (*shoe.rotation() * Vector::Z);
+    if inside.z > 0.5 {
+        TrackRun::Bottom
+    } else if inside.z < -0.5 {
+        TrackRun::Top
+    } else if 0.5 * (pr.x + pf.x) > 0.0 {
+        TrackRun::Front
+    } else {
+        TrackRun::Rear
     }
 }

@@ -36,7 +36,7 @@ pub(crate) fn add_roller(
             ))
             .can_sleep(false),
     );
-    super::twin_wheel_colliders(world, body, r.radius_m, r.width_m, r.twin_gap_m);
+    crate::bodies::twin_wheel_colliders(world, body, r.radius_m, r.width_m, r.twin_gap_m);
     world.impulse_joints.insert(
         hull,
         body,

@@ -9,7 +9,7 @@
 use rapier3d_f64::prelude::*;
 use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
 
-use super::TrackSide;
+use super::side::TrackSide;
 
 /// One side's track sensors.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -42,47 +42,6 @@ pub struct TrackSideReport {
     pub loop_force_residual_n: f64,
     /// Sum of the shoes' ground normal forces, N.
     pub ground_force_n: f64,
-}
-
-/// Per side pair, for the JSON (`{"left": …, "right": …}`).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct PerSide<T> {
-    /// Left side.
-    pub left: T,
-    /// Right side.
-    pub right: T,
-}
-
-/// The track part of the settle report.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct TrackReport {
-    /// Shoes in each loop.
-    pub shoes_per_side: u32,
-    /// Largest pin separation, both sides, m.
-    pub max_pin_gap_m: f64,
-    /// Deepest contact penetration (shoe–ground, wheel–shoe, tooth–connector), m.
-    pub max_penetration_m: f64,
-    /// Tensioner spring force, N.
-    pub tensioner_force_n: PerSide<f64>,
-    /// Tensioner extension, m.
-    pub tensioner_travel_m: PerSide<f64>,
-    /// Tension per pin, N.
-    pub tension_n: PerSide<Vec<f64>>,
-    /// Ground normal force per shoe, N.
-    pub shoe_ground_force_n: PerSide<Vec<f64>>,
-    /// Mean pad pressure per shoe, Pa.
-    pub shoe_pressure_pa: PerSide<Vec<f64>>,
-    /// Tension from the tensioner's balance on the idler, N.
-    pub idler_balance_tension_n: PerSide<f64>,
-    /// Tension of the top strand leaving the idler, N.
-    pub idler_top_strand_tension_n: PerSide<f64>,
-    /// Loop force-balance residual, N.
-    pub loop_force_residual_n: PerSide<f64>,
-    /// Part of the loop each shoe is in (`bottom`, `top`, `sprocket`, `idler`, `front`, `rear`).
-    pub shoe_run: PerSide<Vec<super::pad::TrackRun>>,
-    /// Every road wheel's normal force on every shoe it stands on (the instrumented pad's
-    /// platform-up reading, for every shoe).
-    pub wheel_on_shoe: PerSide<Vec<super::pad::WheelOnShoe>>,
 }
 
 /// Sum over the contact pairs of `collider` of the force the contacts put on it (world), N, and
@@ -158,6 +117,17 @@ pub(crate) fn ground_force(
         fz += sign * pair.total_impulse().z / dt;
     }
     fz
+}
+
+/// The rigid ground's vertical force on each of a loop's shoes in the last step, N.
+pub(crate) fn shoe_ground_forces_n<'a>(
+    world: &'a PhysicsWorld,
+    side: &'a TrackSide,
+) -> impl Iterator<Item = f64> + 'a {
+    let dt = world.integration_parameters.dt;
+    side.links
+        .iter()
+        .map(move |l| ground_force(world, l.ground_face, side.ground, dt))
 }
 
 /// Largest pin separation of a side, m.
@@ -432,5 +402,17 @@ pub(crate) fn read_side(
         idler_top_strand_pin: top_pin,
         max_pin_gap_m: max_pin_gap(world, side),
         loop_force_residual_n: residual,
+    }
+}
+
+impl TrackSideReport {
+    /// Add the soil's vertical force on shoe `k` to its ground force, pressure and the side's sum
+    /// (the rigid readings see the solver's contacts only).
+    pub(crate) fn add_soil_force(&mut self, k: usize, force_z_n: f64, pad_area_m2: f64) {
+        if let Some(f) = self.shoe_ground_force_n.get_mut(k) {
+            *f += force_z_n;
+            self.shoe_pressure_pa[k] += force_z_n / pad_area_m2;
+            self.ground_force_n += force_z_n;
+        }
     }
 }

@@ -2,17 +2,15 @@
 //! revolute impulse pins per pitch; optional rubber-bushing stiffness about each pin as explicit
 //! torques.
 
-use crate::track::attach_collider;
 use rapier3d_f64::math::{Pose, Rotation};
 use rapier3d_f64::prelude::*;
 use tracksim_scene::Track;
 use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
 
-use super::{
-    GROUP_CONNECTOR, GROUP_FLANK, GROUP_GUIDE, GROUP_PAD_IN, GROUP_PAD_OUT, GROUP_TOOTH, TrackSide,
-    groups,
+use crate::bodies::{
+    GROUP_CONNECTOR, GROUP_FLANK, GROUP_GROUND, GROUP_GUIDE, GROUP_PAD_IN, GROUP_PAD_OUT,
+    GROUP_TOOTH, GROUP_TREAD, attach_collider, groups,
 };
-use crate::world::GROUP_GROUND;
 
 /// One pitch of the loop: a shoe and the connector ahead of it.
 pub(crate) struct Link {
@@ -38,13 +36,12 @@ pub(crate) fn plane_rotation(angle: f64) -> Rotation {
     Rotation::from_axis_angle(Vector::Y, -angle)
 }
 
-/// The shoe body at `pose` (world).
+/// The shoe body at `pose` (world), with `damping` (linear, angular) 1/s.
 pub(crate) fn add_shoe(
     world: &mut PhysicsWorld,
     t: &Track,
     pose: Pose,
-    lin_damping: f64,
-    ang_damping: f64,
+    (lin_damping, ang_damping): (f64, f64),
 ) -> (RigidBodyHandle, ColliderHandle, Vec<ColliderHandle>) {
     let i = t.shoe_inertia_kg_m2;
     let body = world.bodies.insert(
@@ -65,12 +62,9 @@ pub(crate) fn add_shoe(
     let rubber = t.rubber_pad_thickness_m > 0.0;
     // Steel pad: its top face is the wheel path; without a rubber pad its bottom meets the ground.
     let steel_filter = if rubber {
-        groups(GROUP_PAD_IN, super::GROUP_TREAD)
+        groups(GROUP_PAD_IN, GROUP_TREAD)
     } else {
-        groups(
-            GROUP_PAD_IN | GROUP_PAD_OUT,
-            super::GROUP_TREAD | GROUP_GROUND,
-        )
+        groups(GROUP_PAD_IN | GROUP_PAD_OUT, GROUP_TREAD | GROUP_GROUND)
     };
     // Friction combines by `Min`: the wheel treads carry 0, so the wheel path stays frictionless
     // either way; a steel pad that meets the ground must carry 1 so that the ground's own
@@ -118,14 +112,13 @@ pub(crate) fn add_shoe(
     (body, ground_face, cols)
 }
 
-/// The end connector at `pose` (world): one body carrying both ends, each a ball the sprocket
-/// teeth take.
+/// The end connector at `pose` (world), with `damping` (linear, angular) 1/s: one body carrying
+/// both ends, each a ball the sprocket teeth take.
 pub(crate) fn add_connector(
     world: &mut PhysicsWorld,
     t: &Track,
     pose: Pose,
-    lin_damping: f64,
-    ang_damping: f64,
+    (lin_damping, ang_damping): (f64, f64),
 ) -> (RigidBodyHandle, Vec<ColliderHandle>) {
     let props = connector_mass_properties(t, t.settle.connector_inertial_mass_kg);
     let body = world.bodies.insert(
@@ -212,38 +205,4 @@ pub(crate) fn plane_angle(
     let hr = *world.bodies[hull].rotation();
     let x = hr.inverse() * (*world.bodies[body].rotation() * Vector::X);
     x.z.atan2(x.x)
-}
-
-/// Rubber bushings: a torque `k·(bend)` about each pin that straightens the pair (rest: a straight
-/// track), applied on both bodies (reset every step).
-pub(crate) fn apply_bushings(side: &mut TrackSide, world: &mut PhysicsWorld) {
-    let Some(k) = side.track.bushing_stiffness_nm_per_rad else {
-        return;
-    };
-    let hull = side.sprocket.hull;
-    let yw = *world.bodies[hull].rotation() * Vector::Y;
-    let n = side.chain.len();
-    for t in side.bushing_torque.iter_mut() {
-        *t = 0.0;
-    }
-    let angles: Vec<f64> = side
-        .chain
-        .iter()
-        .map(|b| plane_angle(world, hull, *b))
-        .collect();
-    for j in 0..n {
-        let j2 = (j + 1) % n;
-        let mut bend = angles[j2] - angles[j];
-        bend =
-            (bend + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-        // A positive torque about +y lowers the in-plane angle.
-        let t = k * bend;
-        side.bushing_torque[j2] += t;
-        side.bushing_torque[j] -= t;
-    }
-    for (j, b) in side.chain.iter().enumerate() {
-        let body = &mut world.bodies[*b];
-        body.reset_torques(false);
-        body.add_torque(yw * side.bushing_torque[j], false);
-    }
 }

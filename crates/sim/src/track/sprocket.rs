@@ -3,12 +3,11 @@
 //! that holds a connector radially and tangentially. Braked (the joint's rotation locked) for
 //! settling; released, it is driven by an explicit torque or a velocity motor.
 
-use crate::track::attach_collider;
 use rapier3d_f64::math::Pose;
 use rapier3d_f64::prelude::*;
 use tracksim_scene::Track;
 
-use super::{GROUP_CONNECTOR, GROUP_TOOTH, groups};
+use crate::bodies::{GROUP_CONNECTOR, GROUP_TOOTH, attach_collider, groups};
 
 /// The sprocket of one side.
 pub(crate) struct SprocketPart {

@@ -15,14 +15,16 @@
 //! held over it), so the step must resolve the soil's elastic stiffness: see
 //! [`SoilContact::stability`], checked when the simulation is built.
 
-use nalgebra::{Point3, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Point3, Vector3};
 use rapier3d_f64::prelude::*;
-use tracksim_scene::{Side, SoilPatch};
+use tracksim_scene::{Side, SoilPatch, Track};
 use tracksim_soil::{
     BodyForce, BodyQuery, ContactShape, Cylinder, OrientedBox, RigidMotion, SoilGrid, XyBounds,
 };
 
-use crate::SimError;
+use super::pad_source::{PadFootprint, PadGroundSource, PlatformDown};
+use crate::bodies::{PerSide, to_unit_quaternion};
+use crate::error::SimError;
 
 /// The explicit coupling is refused when `ω·dt` exceeds this, with `ω = √(K_e·A/m)` the elastic
 /// soil frequency of the lightest-per-area body alone on its footprint (a wheel's at a third of its
@@ -90,6 +92,21 @@ pub(crate) struct SoilBody {
     mass_kg: f64,
 }
 
+/// A track shoe that may touch the soil.
+pub(crate) struct SoilShoe {
+    pub(crate) side: Side,
+    /// Index in the loop.
+    pub(crate) index: usize,
+    /// Display name (`shoe_L12`).
+    pub(crate) name: String,
+    pub(crate) handle: RigidBodyHandle,
+    /// Its ground face, a cuboid collider.
+    pub(crate) collider: ColliderHandle,
+    pub(crate) mass_kg: f64,
+    /// Whether something else (the bushings) resets its torques.
+    pub(crate) torques_reset_elsewhere: bool,
+}
+
 impl SoilBody {
     /// A bare road wheel (station `index`).
     pub(crate) fn wheel(
@@ -117,30 +134,26 @@ impl SoilBody {
         }
     }
 
-    /// A track shoe whose ground face is the cuboid collider `collider`.
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn shoe(
-        side: Side,
-        index: usize,
-        name: String,
-        handle: RigidBodyHandle,
-        collider: ColliderHandle,
-        half_extents: Vector3<f64>,
-        mass_kg: f64,
-        torques_reset_elsewhere: bool,
-    ) -> SoilBody {
-        SoilBody {
-            owner: SoilOwner::Shoe(side, index),
-            name,
-            handle,
+    /// A track shoe, its underside the cuboid of its ground face.
+    pub(crate) fn shoe(world: &PhysicsWorld, s: SoilShoe) -> Result<SoilBody, SimError> {
+        let he = world.colliders[s.collider]
+            .shape()
+            .as_cuboid()
+            .map(|b| b.half_extents)
+            .ok_or_else(|| SimError::Scene("a shoe's ground face is not a box".into()))?;
+        let half_extents = Vector3::new(he.x, he.y, he.z);
+        Ok(SoilBody {
+            owner: SoilOwner::Shoe(s.side, s.index),
+            name: s.name,
+            handle: s.handle,
             underside: Underside::Box {
-                collider,
+                collider: s.collider,
                 half_extents,
             },
-            resets_torques: !torques_reset_elsewhere,
+            resets_torques: !s.torques_reset_elsewhere,
             footprint_m2: 4.0 * half_extents.x * half_extents.y,
-            mass_kg,
-        }
+            mass_kg: s.mass_kg,
+        })
     }
 }
 
@@ -216,10 +229,6 @@ pub struct SoilStability {
     pub omega_rad_s: f64,
     /// `ω·dt`.
     pub omega_dt: f64,
-}
-
-fn rapier_to_na(q: &rapier3d_f64::math::Rotation) -> UnitQuaternion<f64> {
-    UnitQuaternion::new_unchecked(Quaternion::new(q.w, q.x, q.y, q.z))
 }
 
 impl SoilContact {
@@ -304,24 +313,8 @@ impl SoilContact {
         self.states.iter().map(|s| s.force_n[2]).sum()
     }
 
-    /// Step the grids with the bodies at their current poses and apply the soil's forces to them
-    /// (after resetting their forces, and their torques where nothing else resets them). With
-    /// `shear` false only the normal pressures act (the frictionless settle aid).
-    /// `track_damping_per_s` is the settling aid's damping of the shoes and connectors (linear,
-    /// angular; zero when the drag aids are off), to which the soil's implicit damping is added.
-    pub(crate) fn apply(
-        &mut self,
-        world: &mut PhysicsWorld,
-        dt: f64,
-        shear: bool,
-        time_s: f64,
-        track_damping_per_s: (f64, f64),
-    ) -> Result<(), SimError> {
-        let ke = self
-            .grids
-            .iter()
-            .map(|g| g.soil().unloading_stiffness_pa_per_m)
-            .fold(0.0, f64::max);
+    /// Each body's underside shape and rigid motion at its present pose.
+    fn read_bodies(&mut self, world: &PhysicsWorld) {
         self.shapes.clear();
         self.motions.clear();
         for b in &self.bodies {
@@ -336,7 +329,7 @@ impl SoilContact {
                     let t = p.translation;
                     WorldShape::Box(OrientedBox {
                         center: Point3::new(t.x, t.y, t.z),
-                        rotation: rapier_to_na(&p.rotation),
+                        rotation: to_unit_quaternion(&p.rotation),
                         half_extents,
                     })
                 }
@@ -363,6 +356,11 @@ impl SoilContact {
                 angvel: Vector3::new(w.x, w.y, w.z),
             });
         }
+    }
+
+    /// Step every grid with the bodies over it: each body's soil force and moment about its centre
+    /// of mass (normal pressures only without `shear`), and its state.
+    fn step_grids(&mut self, dt: f64, shear: bool) -> Vec<(Vector3<f64>, Vector3<f64>)> {
         let mut forces = vec![(Vector3::zeros(), Vector3::zeros()); self.bodies.len()];
         for s in &mut self.states {
             *s = SoilBodyState::default();
@@ -419,6 +417,29 @@ impl SoilContact {
                 s.peak_pressure_pa = s.peak_pressure_pa.max(bf.peak_pressure_pa);
             }
         }
+        forces
+    }
+
+    /// Step the grids with the bodies at their current poses and apply the soil's forces to them
+    /// (after resetting their forces, and their torques where nothing else resets them). With
+    /// `shear` false only the normal pressures act (the frictionless settle aid).
+    /// `track_damping_per_s` is the settling aid's damping of the shoes and connectors (linear,
+    /// angular; zero when the drag aids are off), to which the soil's implicit damping is added.
+    pub(crate) fn apply(
+        &mut self,
+        world: &mut PhysicsWorld,
+        dt: f64,
+        shear: bool,
+        time_s: f64,
+        track_damping_per_s: (f64, f64),
+    ) -> Result<(), SimError> {
+        let ke = self
+            .grids
+            .iter()
+            .map(|g| g.soil().unloading_stiffness_pa_per_m)
+            .fold(0.0, f64::max);
+        self.read_bodies(world);
+        let forces = self.step_grids(dt, shear);
         for (k, b) in self.bodies.iter().enumerate() {
             let (f, m) = forces[k];
             let s = &mut self.states[k];
@@ -501,92 +522,70 @@ impl SoilContact {
     }
 }
 
-/// The soil coupling of a freshly built simulation: `None` when the terrain has no patches.
-/// Candidates are the shoes with a track, the bare wheels without one. Checks that the step
-/// resolves the soil's elastic stiffness ([`SOIL_MAX_OMEGA_DT`]).
-pub(crate) fn build(sim: &mut crate::Simulation) -> Result<Option<SoilContact>, SimError> {
-    let patches = &sim.scene.terrain.soil_patches;
-    if patches.is_empty() {
-        return Ok(None);
-    }
-    let mut bodies = Vec::new();
-    if sim.tracks.is_empty() {
-        for (i, s) in sim.stations.iter().enumerate() {
-            let name = format!("wheel_{}", s.label);
-            let handle = sim
-                .bodies
-                .iter()
-                .find(|b| b.name == name)
-                .map(|b| b.handle)
-                .ok_or_else(|| SimError::Scene(format!("no body {name}")))?;
-            let w = &s.st.wheel;
-            bodies.push(SoilBody::wheel(
-                i, name, handle, w.radius_m, w.width_m, w.mass_kg,
-            ));
+impl SoilContact {
+    /// The soil coupling of the bodies that can touch `patches` (the shoes with a track, the bare
+    /// wheels without one); `connectors` are the track's end connectors with the indices (in
+    /// `bodies`) of the shoes behind and ahead of them. Checks that the step resolves the soil's
+    /// elastic stiffness ([`SOIL_MAX_OMEGA_DT`]; `dt_key` is the scene key that sets the step) and
+    /// hooks the ground's solver contacts.
+    pub(crate) fn attach(
+        world: &mut PhysicsWorld,
+        patches: &[SoilPatch],
+        bodies: Vec<SoilBody>,
+        connectors: Vec<(RigidBodyHandle, usize, usize)>,
+        ground: ColliderHandle,
+        dt_key: &str,
+    ) -> Result<SoilContact, SimError> {
+        let mut soil = SoilContact::new(patches, bodies, ground)?;
+        soil.connectors = connectors;
+        let dt = world.integration_parameters.dt;
+        if let Some(st) = soil.stability(dt)
+            && st.omega_dt > SOIL_MAX_OMEGA_DT
+        {
+            return Err(SimError::Scene(format!(
+                "solver.dt_s = {dt} s is too large for the soil: {} on K_e = {:.0} MPa/m has ω = {:.0} rad/s, ω·dt = {:.2} > {SOIL_MAX_OMEGA_DT}; use dt_s ≤ {:.5} s ({dt_key})",
+                st.body,
+                soil.max_unloading_stiffness_pa_per_m() / 1e6,
+                st.omega_rad_s,
+                st.omega_dt,
+                SOIL_MAX_OMEGA_DT / st.omega_rad_s,
+            )));
         }
-    } else {
-        for side in &sim.tracks {
-            let letter = match side.side {
-                Side::Left => "L",
-                Side::Right => "R",
-            };
-            let bushings = side.track.bushing_stiffness_nm_per_rad.is_some();
-            for (k, l) in side.links.iter().enumerate() {
-                let c = &sim.world.colliders[l.ground_face];
-                let he = c
-                    .shape()
-                    .as_cuboid()
-                    .map(|b| b.half_extents)
-                    .ok_or_else(|| SimError::Scene("a shoe's ground face is not a box".into()))?;
-                bodies.push(SoilBody::shoe(
-                    side.side,
-                    k,
-                    format!("shoe_{letter}{}", k + 1),
-                    l.shoe,
-                    l.ground_face,
-                    Vector3::new(he.x, he.y, he.z),
-                    side.track.shoe_mass_kg,
-                    bushings,
-                ));
-            }
-        }
+        world.colliders[ground].set_active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS);
+        Ok(soil)
     }
-    let mut connectors = Vec::new();
-    let mut offset = 0;
-    for side in &sim.tracks {
-        let n = side.links.len();
-        for k in 0..n {
-            // chain = [shoe 0, connector 0, shoe 1, …]: connector k sits between shoes k and k+1.
-            connectors.push((side.chain[2 * k + 1], offset + k, offset + (k + 1) % n));
-        }
-        offset += n;
+
+    /// The stiffest soil's `K_e`, Pa/m.
+    fn max_unloading_stiffness_pa_per_m(&self) -> f64 {
+        self.grids
+            .iter()
+            .map(|g| g.soil().unloading_stiffness_pa_per_m)
+            .fold(0.0, f64::max)
     }
-    let mut soil = SoilContact::new(patches, bodies, sim.ground_collider)?;
-    soil.connectors = connectors;
-    let dt = sim.world.integration_parameters.dt;
-    if let Some(st) = soil.stability(dt)
-        && st.omega_dt > SOIL_MAX_OMEGA_DT
-    {
-        return Err(SimError::Scene(format!(
-            "solver.dt_s = {dt} s is too large for the soil: {} on K_e = {:.0} MPa/m has ω = {:.0} rad/s, ω·dt = {:.2} > {SOIL_MAX_OMEGA_DT}; use dt_s ≤ {:.5} s ({}dt_s)",
-            st.body,
-            soil.grids
-                .iter()
-                .map(|g| g.soil().unloading_stiffness_pa_per_m)
-                .fold(0.0, f64::max)
-                / 1e6,
-            st.omega_rad_s,
-            st.omega_dt,
-            SOIL_MAX_OMEGA_DT / st.omega_rad_s,
-            if sim.tracks.is_empty() {
-                "solver."
-            } else {
-                "track.solver."
-            },
-        )));
+
+    /// Each shoe's vertical soil force of the last step: (side, shoe index, N), in loop order.
+    pub(crate) fn shoe_forces_z_n(&self) -> impl Iterator<Item = (Side, usize, f64)> + '_ {
+        self.states().filter_map(|(owner, s)| match owner {
+            SoilOwner::Shoe(side, k) => Some((side, k, s.force_n[2])),
+            SoilOwner::Wheel(_) => None,
+        })
     }
-    sim.world.colliders[sim.ground_collider].set_active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS);
-    Ok(Some(soil))
+}
+
+/// The soil as the pad's ground: the soil's node pressures under the pad's ground face (summed by
+/// the grid as the shoe's soil force), plus the rigid contacts where the pad stands off the patches
+/// (a pad straddling a patch edge gets both, each on its part). The pressure is that force over
+/// the footprint.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SoilGround;
+
+impl PadGroundSource for SoilGround {
+    fn name(&self) -> &'static str {
+        "soil"
+    }
+    fn platform_down(&self, pad: &PadFootprint) -> PlatformDown {
+        PlatformDown::over_footprint(pad.rigid_contact_n + pad.soil_contact_n, pad)
+    }
 }
 
 /// The soil part of the settle report (`"soil"` in `settle --json`).
@@ -620,50 +619,59 @@ pub struct SoilReport {
     /// Deepest rut (plastic sinkage) in the patches, m.
     pub max_rut_depth_m: f64,
     /// Mean sinkage of each shoe (each bare wheel), m; 0 off the soil.
-    pub shoe_sinkage_m: crate::PerSide<Vec<f64>>,
+    pub shoe_sinkage_m: PerSide<Vec<f64>>,
     /// Each shoe's vertical soil force over its pad area (each bare wheel's over its loaded area),
     /// Pa.
-    pub shoe_pressure_pa: crate::PerSide<Vec<f64>>,
+    pub shoe_pressure_pa: PerSide<Vec<f64>>,
     /// Largest node pressure under each shoe (wheel), Pa.
-    pub shoe_peak_pressure_pa: crate::PerSide<Vec<f64>>,
+    pub shoe_peak_pressure_pa: PerSide<Vec<f64>>,
 }
 
-impl crate::Simulation {
-    /// The soil coupling, when the terrain has patches.
-    pub fn soil(&self) -> Option<&SoilContact> {
-        self.soil.as_ref()
-    }
+/// What the soil report needs of the vehicle.
+pub(crate) struct ReportVehicle<'a> {
+    /// Weight, N.
+    pub(crate) weight_n: f64,
+    /// The side of each station, in the scene's order (for bare wheels).
+    pub(crate) station_sides: Vec<Side>,
+    /// The track (left side's), when the vehicle runs on one.
+    pub(crate) track: Option<&'a Track>,
+    /// Road stations on the left side.
+    pub(crate) left_stations: usize,
+    /// Diameter of the front left road wheel, m.
+    pub(crate) wheel_diameter_m: f64,
+    /// Mean over the sides of the x span between the first and last road wheel centres, m.
+    pub(crate) road_wheel_span_m: f64,
+}
 
-    /// The soil results of the last step, when the terrain has patches.
-    pub fn soil_report(&self) -> Option<SoilReport> {
-        let soil = self.soil.as_ref()?;
+impl SoilContact {
+    /// The soil results of the last step.
+    pub(crate) fn report(&self, v: &ReportVehicle<'_>) -> SoilReport {
         let mut names: Vec<&str> = Vec::new();
-        for g in &soil.grids {
+        for g in &self.grids {
             if !names.contains(&g.soil().name.as_str()) {
                 names.push(&g.soil().name);
             }
         }
         let (mut area, mut fz, mut zsum, mut zmax, mut pmax) = (0.0, 0.0, 0.0, 0.0, 0.0_f64);
-        for s in &soil.states {
+        for s in &self.states {
             area += s.contact_area_m2;
             fz += s.force_n[2];
             zsum += s.mean_sinkage_m * s.contact_area_m2;
             zmax = f64::max(zmax, s.max_sinkage_m);
             pmax = pmax.max(s.peak_pressure_pa);
         }
-        let track = self.tracks.first().map(|t| t.track.clone());
         let mut lists = [
             [Vec::new(), Vec::new()],
             [Vec::new(), Vec::new()],
             [Vec::new(), Vec::new()],
         ];
-        for (owner, s) in soil.states() {
+        for (owner, s) in self.states() {
             let (side, pressure) = match owner {
                 SoilOwner::Shoe(side, _) => {
-                    let a = track.as_ref().map_or(1.0, |t| t.pad_area_m2());
+                    let a = v.track.map_or(1.0, |t| t.pad_area_m2());
                     (side, s.force_n[2] / a)
                 }
-                SoilOwner::Wheel(i) => (self.stations[i].st.side, s.mean_pressure_pa),
+                SoilOwner::Wheel(i) => (v.station_sides[i], s.mean_pressure_pa),
             };
             let k = usize::from(side == Side::Right);
             lists[0][k].push(s.mean_sinkage_m);
@@ -671,19 +679,18 @@ impl crate::Simulation {
             lists[2][k].push(s.peak_pressure_pa);
         }
         let [[zl, zr], [pl, pr], [ql, qr]] = lists;
-        let (rowland, z0, length) = match &track {
+        let (rowland, z0, length) = match v.track {
             Some(t) => {
-                let w = self.weight_n();
-                let per_side: Vec<&crate::world::SimStation> = self
-                    .stations
-                    .iter()
-                    .filter(|s| s.st.side == Side::Left)
-                    .collect();
-                let n = per_side.len();
-                let d = 2.0 * per_side.first().map_or(0.0, |s| s.st.wheel.radius_m);
-                let mmp = tracksim_soil::closed_form::rowland_mmp_pa(w, n, t.width_m, t.pitch_m, d);
-                let l = self.road_wheel_span_m();
-                let z0 = soil.grids.first().map(|g| {
+                let w = v.weight_n;
+                let mmp = tracksim_soil::closed_form::rowland_mmp_pa(
+                    w,
+                    v.left_stations,
+                    t.width_m,
+                    t.pitch_m,
+                    v.wheel_diameter_m,
+                );
+                let l = v.road_wheel_span_m;
+                let z0 = self.grids.first().map(|g| {
                     tracksim_soil::closed_form::uniform_track_sinkage_m(
                         g.soil(),
                         t.width_m,
@@ -695,9 +702,9 @@ impl crate::Simulation {
             }
             None => (None, None, None),
         };
-        Some(SoilReport {
+        SoilReport {
             name: names.join("+"),
-            per: if track.is_some() { "shoe" } else { "wheel" },
+            per: if v.track.is_some() { "shoe" } else { "wheel" },
             max_sinkage_m: zmax,
             mean_sinkage_m: if area > 0.0 { zsum / area } else { 0.0 },
             peak_pressure_pa: pmax,
@@ -707,69 +714,23 @@ impl crate::Simulation {
             track_contact_length_m: length,
             normal_force_n: fz,
             contact_area_m2: area,
-            max_rut_depth_m: soil
+            max_rut_depth_m: self
                 .grids
                 .iter()
                 .map(|g| g.max_rut_depth_m())
                 .fold(0.0, f64::max),
-            shoe_sinkage_m: crate::PerSide {
+            shoe_sinkage_m: PerSide {
                 left: zl,
                 right: zr,
             },
-            shoe_pressure_pa: crate::PerSide {
+            shoe_pressure_pa: PerSide {
                 left: pl,
                 right: pr,
             },
-            shoe_peak_pressure_pa: crate::PerSide {
+            shoe_peak_pressure_pa: PerSide {
                 left: ql,
                 right: qr,
             },
-        })
-    }
-
-    /// Mean over the sides of the x distance between the first and last road wheel centres
-    /// (world), m.
-    fn road_wheel_span_m(&self) -> f64 {
-        let mut spans = Vec::new();
-        for side in [Side::Left, Side::Right] {
-            let xs: Vec<f64> = self
-                .bodies
-                .iter()
-                .filter(|b| b.kind == crate::BodyKind::Wheel)
-                .filter(|b| {
-                    let label = b.name.trim_start_matches("wheel_");
-                    label.starts_with(if side == Side::Left { 'L' } else { 'R' })
-                })
-                .map(|b| self.world.bodies[b.handle].translation().x)
-                .collect();
-            if let (Some(lo), Some(hi)) = (
-                xs.iter().copied().reduce(f64::min),
-                xs.iter().copied().reduce(f64::max),
-            ) {
-                spans.push(hi - lo);
-            }
-        }
-        spans.iter().sum::<f64>() / spans.len().max(1) as f64
-    }
-}
-
-impl SoilContact {
-    /// Add the soil's vertical force on each shoe to the track sensors' ground forces (which read
-    /// the rigid contacts only).
-    pub(crate) fn add_to_track_sides(
-        &self,
-        sides: &mut [crate::TrackSideReport; 2],
-        pad_area_m2: f64,
-    ) {
-        for (owner, s) in self.states() {
-            if let SoilOwner::Shoe(side, k) = owner {
-                let r = &mut sides[usize::from(side == Side::Right)];
-                if let Some(f) = r.shoe_ground_force_n.get_mut(k) {
-                    *f += s.force_n[2];
-                    r.shoe_pressure_pa[k] += s.force_n[2] / pad_area_m2;
-                    r.ground_force_n += s.force_n[2];
-                }
-            }
         }
     }
 }
@@ -783,16 +744,10 @@ pub const SOIL_START_FRACTION: f64 = 0.5;
 /// track, of a rigid wheel (Bekker) under the mean wheel load without one — on the first patch's
 /// soil. Zero without patches.
 ///
-/// Why: at the rigid-ground start the wheels (or shoes) stand on the undisturbed surface, where
-/// Bekker's `p = k·zⁿ` gives no support, while the springs push them down with the full static
-/// load; the light wheels then plunge into the soil at speeds that make the explicit dampers (an
-/// orifice damper's `c·v²` above all) blow up. Starting at half the expected sinkage the soil
-/// carries most of the load from the first step; the rest of the sinkage is plastic loading as
-/// usual. The start does leave a mark: every node under the shoes is loaded to the start depth at
-/// once, and a lightly loaded shoe keeps it. The paper vehicle on sandy loam (analytic start)
-/// settled with a mean sinkage of 21.7, 21.5, 21.8, 22.9, 26.3 and 27.4 mm from fractions 0, 0.1,
-/// 0.25, 0.5, 0.75 and 0.9 (docs/soil.md); a start deeper than the final sinkage would leave the
-/// soil over-compacted, hence the half.
+/// At the surface Bekker's law gives no support while the springs push with the full static load:
+/// the light wheels then plunge in fast enough to make the explicit dampers blow up. From half the
+/// expected sinkage the soil carries most of the load from the first step. The start leaves a mark
+/// in the soil's memory (docs/soil.md).
 pub(crate) fn start_sinkage_m(
     scene: &tracksim_scene::Scene,
     statics: &Result<tracksim_statics::Equilibrium, tracksim_statics::StaticsError>,
