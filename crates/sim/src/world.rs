@@ -66,8 +66,8 @@ pub struct Simulation {
 
 impl Simulation {
     /// Build the world: the terrain, the hull, one arm and road wheel per station, and the track
-    /// when the scene has one and `options` do not leave it out; solver settings from the scene
-    /// ([`SolverPlan`]); start pose per the scene (or `options`).
+    /// when the scene has one; solver settings from the scene (`[solver]`, `[track.solver]`,
+    /// `[track.settle]`); start pose per the scene (or `options`).
     pub fn new(scene: &Scene, options: &SimOptions) -> Result<Simulation, SimError> {
         let v = &scene.vehicle;
         if v.stations.is_empty() {
