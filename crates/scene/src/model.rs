@@ -4,7 +4,6 @@ use nalgebra::Vector3;
 use tracksim_suspension::{Damper, SpringUnit};
 
 use crate::reference::WheelLoadTable;
-use crate::soil::Soil;
 
 /// Vehicle side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -359,8 +358,8 @@ pub struct TrackSettle {
     pub drop_height_m: Option<f64>,
     /// While settling (and parked after it), each end connector's inertial mass, kg, at least
     /// [`Track::connector_mass_kg`]; its weight stays that of `connector_mass_kg`. A light
-    /// connector between heavy shoes is what the solver converges on slowest: at the shoe's mass
-    /// the pins close to half the gap in half the iterations (docs/simulation.md, "Speed"). The
+    /// connector between heavy shoes is what the solver converges on slowest; at the shoe's mass
+    /// the pins close in fewer iterations (docs/simulation.md, "Speed"). The
     /// statics do not depend on inertia; a drive restores the real mass. `None`: the real mass.
     /// On rigid ground only (over soil patches the simulator keeps the real mass).
     pub connector_inertial_mass_kg: Option<f64>,
@@ -375,10 +374,10 @@ pub struct TrackSettle {
     /// `connector_inertial_mass_kg` (over soil patches `[track.solver]`'s hold).
     pub internal_pgs_iterations: Option<u32>,
     /// While settling (and parked after it), solve friction in every PGS iteration, not only in
-    /// the relax pass (rapier's `friction_in_bias_pass`; false, rapier's default, otherwise). With
-    /// few iterations the relax pass alone let a lightly loaded shoe creep along the ground, 1.2 mm
-    /// in 5 s parked. On rigid ground only, like `internal_pgs_iterations`; a drive goes back to
-    /// the default.
+    /// the relax pass (rapier's `friction_in_bias_pass`; false, rapier's default, otherwise): with
+    /// few iterations the relax pass alone lets a lightly loaded shoe creep along the ground
+    /// (docs/simulation.md, "The connectors' settling inertia"). On rigid ground only, like
+    /// `internal_pgs_iterations`; a drive goes back to the default.
     pub friction_in_bias_pass: bool,
 }
 
@@ -500,22 +499,8 @@ pub struct Terrain {
     pub soil_patches: Vec<SoilPatch>,
 }
 
-/// A rectangle of soil in the ground plane (world x, y).
-#[derive(Clone, Debug)]
-pub struct SoilPatch {
-    /// The soil.
-    pub soil: Soil,
-    /// m.
-    pub x_min_m: f64,
-    /// m.
-    pub x_max_m: f64,
-    /// m.
-    pub y_min_m: f64,
-    /// m.
-    pub y_max_m: f64,
-    /// Grid spacing, m.
-    pub node_spacing_m: f64,
-}
+/// A rectangle of soil in the ground plane (world x, y), the soil grid's input.
+pub use tracksim_soil::SoilPatch;
 
 /// How a settle run starts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -4,13 +4,16 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use nalgebra::Vector3;
+use tracksim_soil::{
+    DEFAULT_DAMPING_PA_S_PER_M, DEFAULT_UNLOADING_STIFFNESS_PA_PER_M, Soil, SoilParam, SoilProblem,
+    named_soil, soil_table,
+};
 use tracksim_suspension::{Damper, DamperLaw, HydrogasStrut, SpringUnit, StrutLever, TorsionBar};
 
 use crate::SceneError;
 use crate::file::*;
 use crate::model::*;
 use crate::reference::{self, WheelLoadTable};
-use crate::soil::{self, Soil};
 
 /// Collects the file name for messages.
 pub(crate) struct Resolver<'a> {
@@ -911,8 +914,8 @@ impl Resolver<'_> {
             .map(|(i, p)| {
                 let k = format!("terrain.soil_patches[{i}]");
                 let soil = match (&p.soil, &p.soil_params) {
-                    (Some(name), None) => soil::named_soil(name).ok_or_else(|| {
-                        let names: Vec<_> = soil::soil_table().into_iter().map(|s| s.name).collect();
+                    (Some(name), None) => named_soil(name).ok_or_else(|| {
+                        let names: Vec<_> = soil_table().into_iter().map(|s| s.name).collect();
                         self.err(format!("{k}.soil"), format!("unknown soil `{name}`; known soils: {}", names.join(", ")))
                     })?,
                     (None, Some(params)) => self.soil_params(&format!("{k}.soil_params"), params)?,
@@ -942,29 +945,50 @@ impl Resolver<'_> {
         })
     }
 
+    /// A soil from its parameters in the file's units, checked by [`Soil::check`]; an error names
+    /// the file's key and gives the value as written.
     fn soil_params(&self, k: &str, p: &SoilParamsFile) -> R<Soil> {
-        self.positive(&format!("{k}.n"), p.n)?;
-        self.non_negative(&format!("{k}.k_c_kn_per_m_n1"), p.k_c_kn_per_m_n1)?;
-        self.non_negative(&format!("{k}.k_phi_kn_per_m_n2"), p.k_phi_kn_per_m_n2)?;
-        if p.k_c_kn_per_m_n1 + p.k_phi_kn_per_m_n2 <= 0.0 {
-            return Err(self.err(
-                format!("{k}.k_phi_kn_per_m_n2"),
-                "k_c and k_phi cannot both be zero",
-            ));
-        }
-        self.non_negative(&format!("{k}.cohesion_kpa"), p.cohesion_kpa)?;
-        let phi = self.non_negative(&format!("{k}.friction_angle_deg"), p.friction_angle_deg)?;
-        if phi >= 90.0 {
-            return Err(self.err(format!("{k}.friction_angle_deg"), "must be below 90°"));
-        }
-        self.positive(&format!("{k}.janosi_k_m"), p.janosi_k_m)?;
-        if let Some(v) = p.unloading_stiffness_mpa_per_m {
-            self.positive(&format!("{k}.unloading_stiffness_mpa_per_m"), v)?;
-        }
-        if let Some(v) = p.damping_kpa_s_per_m {
-            self.non_negative(&format!("{k}.damping_kpa_s_per_m"), v)?;
-        }
-        Ok(Soil::from_params(p))
+        let soil = Soil {
+            name: "custom".into(),
+            description: "given by parameters".into(),
+            n: p.n,
+            k_c: p.k_c_kn_per_m_n1 * 1e3,
+            k_phi: p.k_phi_kn_per_m_n2 * 1e3,
+            cohesion_pa: p.cohesion_kpa * 1e3,
+            friction_angle_rad: p.friction_angle_deg.to_radians(),
+            janosi_k_m: p.janosi_k_m,
+            unloading_stiffness_pa_per_m: p
+                .unloading_stiffness_mpa_per_m
+                .map_or(DEFAULT_UNLOADING_STIFFNESS_PA_PER_M, |v| v * 1e6),
+            damping_pa_s_per_m: p
+                .damping_kpa_s_per_m
+                .map_or(DEFAULT_DAMPING_PA_S_PER_M, |v| v * 1e3),
+        };
+        soil.check().map_err(|e| {
+            // The defaults pass the check, so the optional keys fail only when given.
+            let (key, v) = match e.param {
+                SoilParam::N => ("n", p.n),
+                SoilParam::KC => ("k_c_kn_per_m_n1", p.k_c_kn_per_m_n1),
+                SoilParam::KPhi => ("k_phi_kn_per_m_n2", p.k_phi_kn_per_m_n2),
+                SoilParam::Cohesion => ("cohesion_kpa", p.cohesion_kpa),
+                SoilParam::FrictionAngle => ("friction_angle_deg", p.friction_angle_deg),
+                SoilParam::JanosiK => ("janosi_k_m", p.janosi_k_m),
+                SoilParam::UnloadingStiffness => (
+                    "unloading_stiffness_mpa_per_m",
+                    p.unloading_stiffness_mpa_per_m.unwrap_or(e.value),
+                ),
+                SoilParam::Damping => (
+                    "damping_kpa_s_per_m",
+                    p.damping_kpa_s_per_m.unwrap_or(e.value),
+                ),
+            };
+            let message = match e.problem {
+                SoilProblem::NoModulus | SoilProblem::NotBelowRightAngle => e.problem.to_string(),
+                problem => format!("{problem}, got {v}"),
+            };
+            self.err(format!("{k}.{key}"), message)
+        })?;
+        Ok(soil)
     }
 
     fn solver(&self, s: &SolverFile) -> R<SolverSettings> {

@@ -254,9 +254,9 @@ impl Belt {
     /// (`H·z″ = w` between supports; it rests on return rollers and, without rollers, on the road
     /// wheels, and leaves the end circles tangentially). The convex belt's straight top run is
     /// what an infinite tension would give; a real chain sags, and a start without the sag makes
-    /// the loop settle it in (the M113's top run fell 0.17 m, pulling the chain 13 mm round its
-    /// idler). Solved exactly on a 1 cm grid in x (the parabola plus the least concave majorant
-    /// of the supports above it). Unchanged when no arc passes a circle's top.
+    /// the loop settle it in (docs/track.md, "Wrapping"). Solved exactly on a 1 cm grid in x
+    /// (the parabola plus the least concave majorant of the supports above it). Unchanged when no
+    /// arc passes a circle's top.
     pub fn sagged(self, circles: &[Circle], sag: &Sag) -> Belt {
         // Arc-length positions where the belt passes over a circle's top heading −x (angle π/2),
         // or, for an arc that starts just past (ends just before) the top because the run leaves
@@ -425,11 +425,10 @@ impl Belt {
 
 /// Bisection of `[lo, hi]` in 60 halvings, keeping the half whose left end `left` accepts (`left`
 /// takes `f`'s value: true on `lo`'s side of the root, false beyond it; `f` monotone). The result
-/// is that of plain bisection, bit for bit, which the loop's layout depends on (a start differing
-/// by 1e-13 m sent the hybrid's 7 m drive-over apart at 40 s), but `f` is evaluated only where the
-/// answer is not already known: a regula falsi first brackets the root to 1e-13 of `hi − lo`, and
-/// every midpoint more than 1e-11 of `hi − lo` outside that bracket falls on its known side.
-/// Laying out the loops by plain bisection was 90 % of building a tracked world.
+/// is that of plain bisection, bit for bit, which the drives depend on (docs/simulation.md,
+/// "Building the world"), but `f` is evaluated only where the answer is not already known: a
+/// regula falsi first brackets the root to 1e-13 of `hi − lo`, and every midpoint more than 1e-11
+/// of `hi − lo` outside that bracket falls on its known side.
 fn bisection(mut f: impl FnMut(f64) -> f64, left: impl Fn(f64) -> bool, lo: f64, hi: f64) -> f64 {
     // `f` is monotone only down to its rounding: the loop's overrun, summed over 160 chained pin
     // positions, flips sign within ~1e-14 m of its root. Midpoints that close to the root are

@@ -6,11 +6,11 @@
 
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
-use tracksim_scene::soil::named_soil;
 use tracksim_soil::closed_form;
 use tracksim_soil::experiments::{
     DragConfig, Phase, PlateTestConfig, TrackPlateConfig, drag_track_plate, plate_sinkage_test,
 };
+use tracksim_soil::named_soil;
 
 type Res = Result<(), Box<dyn std::error::Error>>;
 

@@ -6,16 +6,16 @@
 //! pressure from the Janosi–Hanamoto shear curve); E. Rowland, *Tracked vehicle ground pressure and
 //! its effect on soft ground performance*, 4th ISTVS conference (1972), mean maximum pressure.
 
-use tracksim_scene::Soil;
+use crate::soil::Soil;
 
-/// Bekker modulus `k_c/b + k_φ` for a contact patch of smaller side `b`, N/m^(n+2).
+/// [`Soil::bekker_modulus`]: `k_c/b + k_φ`, N/m^(n+2).
 pub fn bekker_modulus(soil: &Soil, width_m: f64) -> f64 {
-    soil.k_c / width_m + soil.k_phi
+    soil.bekker_modulus(width_m)
 }
 
-/// Bekker–Wong pressure `(k_c/b + k_φ)·zⁿ` at sinkage `z`, Pa (0 for `z ≤ 0`).
+/// [`Soil::bekker_pressure_pa`]: `(k_c/b + k_φ)·zⁿ`, Pa.
 pub fn bekker_pressure_pa(soil: &Soil, width_m: f64, sinkage_m: f64) -> f64 {
-    bekker_modulus(soil, width_m) * sinkage_m.max(0.0).powf(soil.n)
+    soil.bekker_pressure_pa(width_m, sinkage_m)
 }
 
 /// Sinkage of a rigid plate `b × l` under load `W` with uniform pressure:

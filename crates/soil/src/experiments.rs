@@ -8,11 +8,11 @@
 
 use nalgebra::{Point3, Vector3};
 use serde::Serialize;
-use tracksim_scene::{Soil, SoilPatch};
 
 use crate::closed_form;
-use crate::grid::{BodyQuery, SoilGrid, SoilGridOptions};
+use crate::grid::{BodyQuery, SoilGrid, SoilGridOptions, SoilPatch};
 use crate::shape::{FlatPlate, RigidMotion, XyBounds};
+use crate::soil::Soil;
 
 /// Standard gravity, m/s², for plate masses `W/g`.
 pub const GRAVITY_M_PER_S2: f64 = 9.806_65;
@@ -156,7 +156,7 @@ impl PlateTestResult {
             .iter()
             .filter(|s| s.phase == Phase::Load && s.sinkage_m >= min_sinkage_m)
             .map(|s| {
-                let p = closed_form::bekker_pressure_pa(soil, b, s.sinkage_m);
+                let p = soil.bekker_pressure_pa(b, s.sinkage_m);
                 (s.pressure_pa - p).abs() / p
             })
             .fold(0.0, f64::max)

@@ -4,9 +4,26 @@ use std::ops::Range;
 
 use nalgebra::{Point3, Vector2, Vector3};
 use serde::Serialize;
-use tracksim_scene::{Soil, SoilPatch};
 
 use crate::shape::{ContactShape, RigidMotion, XyBounds};
+use crate::soil::{Soil, SoilParamError};
+
+/// A rectangle of soil in the ground plane (world x, y): what a [`SoilGrid`] covers.
+#[derive(Clone, Debug)]
+pub struct SoilPatch {
+    /// The soil.
+    pub soil: Soil,
+    /// m.
+    pub x_min_m: f64,
+    /// m.
+    pub x_max_m: f64,
+    /// m.
+    pub y_min_m: f64,
+    /// m.
+    pub y_max_m: f64,
+    /// Grid spacing, m.
+    pub node_spacing_m: f64,
+}
 
 /// Why a grid could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -26,14 +43,9 @@ pub enum SoilError {
     /// The node spacing is not a positive finite length.
     #[error("soil node spacing must be positive, got {0} m")]
     BadSpacing(f64),
-    /// A soil parameter is out of range.
-    #[error("soil parameter {name} out of range: {value}")]
-    BadSoil {
-        /// Parameter name.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-    },
+    /// A soil parameter is out of range ([`Soil::check`]).
+    #[error(transparent)]
+    BadSoil(#[from] SoilParamError),
 }
 
 /// How the Bekker width `b` of a contact patch is found.
@@ -269,29 +281,7 @@ impl SoilGrid {
                 y_max: patch.y_max_m,
             });
         }
-        let s = &patch.soil;
-        let checks = [
-            ("n", s.n, s.n > 0.0),
-            ("k_c", s.k_c, s.k_c >= 0.0),
-            ("k_phi", s.k_phi, s.k_phi >= 0.0),
-            ("cohesion_pa", s.cohesion_pa, s.cohesion_pa >= 0.0),
-            ("janosi_k_m", s.janosi_k_m, s.janosi_k_m >= 0.0),
-            (
-                "unloading_stiffness_pa_per_m",
-                s.unloading_stiffness_pa_per_m,
-                s.unloading_stiffness_pa_per_m > 0.0,
-            ),
-            (
-                "damping_pa_s_per_m",
-                s.damping_pa_s_per_m,
-                s.damping_pa_s_per_m >= 0.0,
-            ),
-        ];
-        for (name, value, ok) in checks {
-            if !(ok && value.is_finite()) {
-                return Err(SoilError::BadSoil { name, value });
-            }
-        }
+        patch.soil.check()?;
         let n = nx * ny;
         Ok(SoilGrid {
             soil: patch.soil.clone(),
@@ -590,7 +580,7 @@ impl SoilGrid {
             let b = self.patches[self.label[i] as usize].bekker_width_m;
             let n = &mut self.nodes[i];
             let mut p = if z > n.memory_sinkage_m {
-                let p = (s.k_c / b + s.k_phi) * z.powf(s.n);
+                let p = s.bekker_pressure_pa(b, z);
                 n.memory_sinkage_m = z;
                 n.yield_pressure_pa = p;
                 n.plastic_sinkage_m = (z - p / ke).max(0.0);

@@ -1,12 +1,14 @@
 //! Bekker soil patches for tracksim, in the spirit of Chrono's SCM (Soil Contact Model, Krenn &
 //! Hirzinger), independent of any rigid-body engine.
 //!
-//! A [`SoilGrid`] covers one [`tracksim_scene::SoilPatch`] with nodes at cell centres. Each step the
-//! caller passes every body over the patch as a [`BodyQuery`] — its underside as a
-//! [`ContactShape`] (an [`OrientedBox`] shoe, a [`Cylinder`] wheel, a [`FlatPlate`], any
-//! [`HeightField`]) and its velocity field as a [`RigidMotion`] — and gets back, per body, the
-//! force and moment the soil puts on it ([`BodyForce`]), with the per-node contributions
-//! ([`NodeContact`]) for applying them at points. Per node the grid keeps:
+//! A [`Soil`] holds the parameters (SI; [`named_soil`] reads Wong's table), Bekker's law
+//! ([`Soil::bekker_pressure_pa`]) and their check ([`Soil::check`]). A [`SoilGrid`] covers one
+//! [`SoilPatch`] with nodes at cell centres. Each step the caller passes every body over the patch
+//! as a [`BodyQuery`] — its underside as a [`ContactShape`] (an [`OrientedBox`] shoe, a
+//! [`Cylinder`] wheel, a [`FlatPlate`], any [`HeightField`]) and its velocity field as a
+//! [`RigidMotion`] — and gets back, per body, the force and moment the soil puts on it
+//! ([`BodyForce`]), with the per-node contributions ([`NodeContact`]) for applying them at points.
+//! Per node the grid keeps:
 //!
 //! - the sinkage `z`, the plastic sinkage `z_p` (the rut) and the memory: the largest sinkage
 //!   `z_m` and the pressure `p_m` reached there;
@@ -25,8 +27,7 @@
 //!
 //! ```
 //! use nalgebra::{Point3, Vector3};
-//! use tracksim_scene::{soil::named_soil, SoilPatch};
-//! use tracksim_soil::{BodyQuery, FlatPlate, RigidMotion, SoilGrid, XyBounds};
+//! use tracksim_soil::{BodyQuery, FlatPlate, RigidMotion, SoilGrid, SoilPatch, XyBounds, named_soil};
 //!
 //! let patch = SoilPatch {
 //!     soil: named_soil("sandy_loam_lll_15").unwrap(),
@@ -47,12 +48,16 @@ pub mod closed_form;
 pub mod experiments;
 mod grid;
 mod shape;
+pub mod soil;
 
 pub use grid::{
     BekkerWidth, BodyForce, BodyQuery, ContactPatch, NodeContact, NodeState, ShearRule, SoilError,
-    SoilGrid, SoilGridOptions,
+    SoilGrid, SoilGridOptions, SoilPatch,
 };
 pub use shape::{
     ContactShape, Cylinder, FlatPlate, HeightField, OrientedBox, RigidMotion, XyBounds,
 };
-pub use tracksim_scene::{Soil, SoilPatch};
+pub use soil::{
+    DEFAULT_DAMPING_PA_S_PER_M, DEFAULT_UNLOADING_STIFFNESS_PA_PER_M, Soil, SoilParam,
+    SoilParamError, SoilProblem, named_soil, soil_table,
+};

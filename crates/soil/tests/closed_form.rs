@@ -1,7 +1,7 @@
 //! The closed-form helpers against hand calculations and their defining integrals.
 
-use tracksim_scene::soil::named_soil;
 use tracksim_soil::closed_form::*;
+use tracksim_soil::named_soil;
 
 #[test]
 fn rowland_mmp_by_hand() {

@@ -2,7 +2,7 @@
 //! width of a patch, shear bookkeeping, and a track's footprint at rest.
 
 use nalgebra::{Point3, UnitQuaternion, Vector3};
-use tracksim_scene::soil::named_soil;
+use tracksim_soil::named_soil;
 use tracksim_soil::{
     BekkerWidth, BodyQuery, ContactShape, Cylinder, FlatPlate, OrientedBox, RigidMotion, ShearRule,
     SoilGrid, SoilGridOptions, SoilPatch, XyBounds, closed_form,

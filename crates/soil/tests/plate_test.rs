@@ -3,11 +3,11 @@
 //! Expected values: Bekker–Wong `p = (k_c/b + k_φ)·zⁿ` with the soil's own table parameters
 //! (`data/soils.csv`, Wong's *Theory of Ground Vehicles* Table 2.3), `b` the plate width; the
 //! unloading slope is the soil's `K_e` (Chrono SCM's default, 40 MPa/m, as given by
-//! `tracksim_scene::soil`). Tolerances from issue 6: 2 % on the curve above 5 mm, 3 % on the
+//! `tracksim_soil::soil`). Tolerances from issue 6: 2 % on the curve above 5 mm, 3 % on the
 //! recovered parameters.
 
-use tracksim_scene::soil::named_soil;
 use tracksim_soil::experiments::{PlateTestConfig, fit_bekker, plate_sinkage_test};
+use tracksim_soil::named_soil;
 
 const SOILS: [&str; 3] = ["sandy_loam_lll_15", "clayey_soil_thai_38", "dry_sand"];
 /// Two plates, 5 cm and 20 cm wide, 40 cm long: a fourfold spread of `k_c/b`.

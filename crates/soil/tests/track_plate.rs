@@ -6,11 +6,11 @@
 //! shear under uniform pressure with `j = i·x`; Wong §2.4), with the soil's table parameters.
 //! Tolerances from issue 6: 3 % on the sinkage, 5 % on the thrust.
 
-use tracksim_scene::soil::named_soil;
 use tracksim_soil::closed_form;
 use tracksim_soil::experiments::{
     DragConfig, TrackPlateConfig, drag_track_plate, repeated_passes, settle_track_plate,
 };
+use tracksim_soil::named_soil;
 
 const SOILS: [&str; 3] = ["sandy_loam_lll_15", "clayey_soil_thai_38", "dry_sand"];
 /// A 0.3 m × 1.0 m plate at 40 kPa mean pressure.
