@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
+use tracksim_record::atomic::write_whole;
 use tracksim_scene::{Scene, Side};
 use tracksim_statics::{DesignTarget, stiffness};
 
@@ -431,7 +432,7 @@ pub fn design(a: DesignArgs) -> Result<()> {
 }
 
 /// Rewrite `free_angle_deg` of every station in the scene's own text (comments kept), then write
-/// the file whole: to a temporary name beside it, renamed into place.
+/// the file whole or not at all.
 fn write_free_angles(scene: &Scene, angles: &[(f64, f64)], out: &Path) -> Result<()> {
     let mut doc: toml_edit::DocumentMut = scene
         .source
@@ -479,28 +480,7 @@ fn write_free_angles(scene: &Scene, angles: &[(f64, f64)], out: &Path) -> Result
     if !mirrored {
         set("right", &right)?;
     }
-    write_whole(out, doc.to_string().as_bytes())
-}
-
-/// Write a file whole or not at all: a temporary file in the same directory, then a rename.
-pub fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .with_context(|| format!("{}: not a file path", path.display()))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("renaming {} to {}", tmp.display(), path.display())
-    })
+    Ok(write_whole(out, doc.to_string().as_bytes())?)
 }
 
 #[derive(Serialize)]

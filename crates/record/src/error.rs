@@ -59,3 +59,13 @@ pub enum RecordError {
         now_s: f64,
     },
 }
+
+impl From<crate::atomic::AtomicWriteError> for RecordError {
+    fn from(e: crate::atomic::AtomicWriteError) -> RecordError {
+        RecordError::Io {
+            file: e.file,
+            what: e.what,
+            source: e.source,
+        }
+    }
+}

@@ -20,11 +20,13 @@
 //! file's path and text), `solver` (solver settings), `tracksim` (version, status, rates, counts)
 //! and `result` (status and summary JSON). The file is written to a temporary name beside its path
 //! and renamed there by [`Recorder::finish`] / [`Recorder::finish_interrupted`]; a recorder
-//! dropped unfinished removes its temporary file. Encoding and compression run on a writer thread
+//! dropped unfinished removes its temporary file ([`atomic`], the workspace's one atomic writer,
+//! which the report and the command line use too). Encoding and compression run on a writer thread
 //! of the recorder; the caller's thread only samples the simulation. See `docs/recording.md`.
 
 #![warn(missing_docs)]
 
+pub mod atomic;
 mod error;
 pub mod geometry;
 pub mod messages;

@@ -1,8 +1,7 @@
-//! The recorder: one MCAP file per run, written to a temporary name and renamed when finished.
+//! The recorder: one MCAP file per run, written whole or not at all ([`crate::atomic`]).
 
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -17,6 +16,7 @@ use tracksim_scene::{InitialPose, Scene};
 use tracksim_sim::Simulation;
 
 use crate::RecordError;
+use crate::atomic::AtomicFile;
 use crate::geometry;
 use crate::messages::{
     GroundMsg, HullMsg, ResultMsg, Series, StationsMsg, TOPIC_SCENE, TOPIC_TF, TrackMsg,
@@ -238,7 +238,7 @@ const QUEUE_BATCHES: usize = 32;
 struct Sink {
     file: PathBuf,
     // Field order matters on drop: the writer before the context.
-    writer: Option<McapWriterHandle<BufWriter<File>>>,
+    writer: Option<McapWriterHandle<BufWriter<AtomicFile>>>,
     scene_channel: Channel<SceneUpdate>,
     tf_channel: Channel<FrameTransforms>,
     stations: JsonChannel<StationsMsg>,
@@ -256,8 +256,9 @@ struct Sink {
 }
 
 impl Sink {
-    /// Write packets until `Finish` (then close the file) or until the recorder is dropped
-    /// (then delete it). On an error the file is deleted and the error returned.
+    /// Write packets until `Finish` (then close the file and rename it into place) or until the
+    /// recorder is dropped (then delete it). On an error the file is deleted and the error
+    /// returned.
     fn run(mut self, batches: Receiver<Vec<Packet>>) -> Result<(), RecordError> {
         let mut done = false;
         let written = (|| {
@@ -370,20 +371,15 @@ impl Sink {
             what: "flushing the recording",
             source: e.into_error(),
         })?;
-        f.sync_all().map_err(|source| RecordError::Io {
-            file: file.clone(),
-            what: "syncing the recording to disk",
-            source,
-        })
+        f.persist()?;
+        Ok(())
     }
 
+    /// Close the MCAP writer and drop its temporary file, which deletes it.
     fn discard(&mut self) {
-        if let Some(w) = self.writer.take()
-            && let Ok(mut b) = w.close()
-        {
-            let _ = b.flush();
+        if let Some(w) = self.writer.take() {
+            let _ = w.close();
         }
-        let _ = std::fs::remove_file(&self.file);
     }
 }
 
@@ -430,14 +426,6 @@ pub struct Recorder {
     scene_file: String,
 }
 
-fn temp_name(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "recording.mcap".into());
-    path.with_file_name(format!(".{name}.{}.partial", std::process::id()))
-}
-
 fn to_ns(t_s: f64) -> u64 {
     (t_s.max(0.0) * 1e9).round() as u64
 }
@@ -445,7 +433,7 @@ fn to_ns(t_s: f64) -> u64 {
 impl Recorder {
     /// Start a recording of a run of `scene` that will end up at `path` (overwritten when the
     /// recording is finished). Until then it is written to a hidden temporary file beside `path`
-    /// (`.NAME.PID.partial`), which is removed if the recorder is dropped without being finished.
+    /// ([`crate::atomic`]), which is removed if the recorder is dropped without being finished.
     ///
     /// Writes the `scene` (file path and text) and `solver` metadata records now.
     pub fn create(
@@ -480,19 +468,9 @@ impl Recorder {
         if final_path.file_name().is_none() {
             return Err(invalid("the recording path names no file".into()));
         }
-        let temp_path = temp_name(&final_path);
-        let file = File::create(&temp_path).map_err(|source| RecordError::Io {
-            file: temp_path.clone(),
-            what: "creating the temporary recording file",
-            source,
-        })?;
-        let sink = match open_sink(&temp_path, file, scene, &options) {
-            Ok(sink) => sink,
-            Err(e) => {
-                let _ = std::fs::remove_file(&temp_path);
-                return Err(e);
-            }
-        };
+        let file = AtomicFile::create(&final_path)?;
+        let temp_path = file.temp_path().to_path_buf();
+        let sink = open_sink(&temp_path, file, scene, &options)?;
         let (packets, queue) = sync_channel(QUEUE_BATCHES);
         let writer_thread = std::thread::Builder::new()
             .name("tracksim-record".into())
@@ -622,7 +600,6 @@ impl Recorder {
     fn join_writer(&mut self) -> Result<(), RecordError> {
         match self.writer_thread.take() {
             Some(handle) => handle.join().unwrap_or_else(|_| {
-                let _ = std::fs::remove_file(&self.temp_path);
                 Err(RecordError::Invalid {
                     file: self.temp_path.clone(),
                     message: "the recording's writer thread panicked".into(),
@@ -787,14 +764,6 @@ impl Recorder {
         self.flush()?;
         self.packets = None;
         self.join_writer()?;
-        if let Err(source) = std::fs::rename(&file, &self.final_path) {
-            let _ = std::fs::remove_file(&file);
-            return Err(RecordError::Io {
-                file: self.final_path.clone(),
-                what: "renaming the finished recording into place",
-                source,
-            });
-        }
         Ok(self.final_path.clone())
     }
 
@@ -816,7 +785,7 @@ impl Drop for Recorder {
 /// track's (made at the first record, when it is known whether the vehicle has its track).
 fn open_sink(
     temp_path: &Path,
-    file: File,
+    file: AtomicFile,
     scene: &Scene,
     options: &RecorderOptions,
 ) -> Result<Sink, RecordError> {

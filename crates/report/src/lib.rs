@@ -306,25 +306,12 @@ pub fn report_with(
     Ok(summary)
 }
 
-/// Write `bytes` to `path` through a temporary sibling renamed into place.
+/// Write `bytes` to `path` whole or not at all ([`tracksim_record::atomic`]).
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
-    let io = |what, source| ReportError::Io {
-        file: path.to_path_buf(),
-        what,
-        source,
-    };
-    std::fs::write(&tmp, bytes).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io("writing", e)
-    })?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io("renaming into place", e)
+    tracksim_record::atomic::write_whole(path, bytes).map_err(|e| ReportError::Io {
+        file: e.file,
+        what: e.what,
+        source: e.source,
     })
 }
 
