@@ -60,6 +60,55 @@ impl SimRun {
     }
 }
 
+/// What watches a run's steps: the progress output, the recording and Ctrl-C.
+struct RunObserver<'a> {
+    progress: Progress,
+    /// How a step's position (simulated time or distance) shows: [`Progress::update`] or
+    /// [`Progress::update_distance`].
+    show: fn(&mut Progress, f64, f64),
+    recorder: &'a mut Option<tracksim_record::Recorder>,
+    record_error: Option<tracksim_record::RecordError>,
+}
+
+impl<'a> RunObserver<'a> {
+    fn new(
+        progress: Progress,
+        show: fn(&mut Progress, f64, f64),
+        recorder: &'a mut Option<tracksim_record::Recorder>,
+    ) -> RunObserver<'a> {
+        RunObserver {
+            progress,
+            show,
+            recorder,
+            record_error: None,
+        }
+    }
+
+    /// One step done, at `position`, `fraction` of the run: show it and record it; false stops
+    /// the run (a recording error, Ctrl-C).
+    fn step(&mut self, sim: &Simulation, position: f64, fraction: f64) -> bool {
+        (self.show)(&mut self.progress, position, fraction);
+        if let Some(r) = self.recorder.as_mut()
+            && let Err(e) = r.record(sim)
+        {
+            self.record_error = Some(e);
+            return false;
+        }
+        !INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+    }
+
+    /// The run is over: clear the progress; the recording's error, if there was one.
+    fn end(mut self, scene: &Scene) -> Result<()> {
+        self.progress.finish();
+        match self.record_error {
+            Some(e) => {
+                Err(anyhow::Error::from(e).context(format!("{}: recording", scene.source.path)))
+            }
+            None => Ok(()),
+        }
+    }
+}
+
 /// A run stopped by `e` (Ctrl-C or an error): finish its recording, if any, with what was
 /// simulated, marked interrupted or failed.
 fn finish_stopped(
@@ -129,22 +178,10 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
         }
         None => None,
     };
-    let mut progress = Progress::new(&scene.name, choices.quiet);
-    let mut record_error = None;
-    let result = sim.settle_observed(|sim, t, fraction| {
-        progress.update(t, fraction);
-        if let Some(r) = recorder.as_mut()
-            && let Err(e) = r.record(sim)
-        {
-            record_error = Some(e);
-            return false;
-        }
-        !INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
-    });
-    progress.finish();
-    if let Some(e) = record_error {
-        return Err(anyhow::Error::from(e).context(format!("{}: recording", scene.source.path)));
-    }
+    let progress = Progress::new(&scene.name, choices.quiet);
+    let mut observer = RunObserver::new(progress, Progress::update, &mut recorder);
+    let result = sim.settle_observed(|sim, t, fraction| observer.step(sim, t, fraction));
+    observer.end(scene)?;
     let report = match result {
         Ok(report) => report,
         Err(e) => {
@@ -169,24 +206,12 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
                 );
             }
             let label = format!("{} drive {:.1} m", scene.name, d.distance_m);
-            let mut progress = Progress::new(&label, choices.quiet);
-            let mut record_error = None;
+            let progress = Progress::new(&label, choices.quiet);
+            let mut observer = RunObserver::new(progress, Progress::update_distance, &mut recorder);
             let result = sim.drive(d, |sim, distance, fraction| {
-                progress.update_distance(distance, fraction);
-                if let Some(r) = recorder.as_mut()
-                    && let Err(e) = r.record(sim)
-                {
-                    record_error = Some(e);
-                    return false;
-                }
-                !INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+                observer.step(sim, distance, fraction)
             });
-            progress.finish();
-            if let Some(e) = record_error {
-                return Err(
-                    anyhow::Error::from(e).context(format!("{}: recording", scene.source.path))
-                );
-            }
+            observer.end(scene)?;
             match result {
                 Ok(r) => Some(r),
                 Err(e) => {
