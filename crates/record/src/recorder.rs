@@ -42,18 +42,16 @@ pub struct RecorderOptions {
     /// first `record` call and then whenever another `1/rate_hz` of simulated time has passed.
     pub rate_hz: f64,
     /// Rate of the plot series (`/stations`, `/hull`, `/ground`), Hz; `None`: every `record` call
-    /// (every physics step: 120 Hz for the shipped scenes, about 0.12 MB per simulated second for
-    /// 14 stations after compression).
+    /// (every physics step), small enough not to decimate (sizes: docs/recording.md, *Measured*).
     pub series_rate_hz: Option<f64>,
     /// Rate of the track series (`/track`), Hz: per side every pin's tension and every shoe's
-    /// ground force, 50 times the stations' data, so at the 3D rate by default (a 10 s run of the
-    /// paper vehicle with its tracks: 12.3 MB; at every 1/240 s step it would be about 21 MB).
+    /// ground force, 50 times the stations' data, so at the 3D rate by default.
     pub track_rate_hz: f64,
     /// zstd chunk size, bytes (MCAP's default: 768 KiB).
     pub chunk_size_bytes: u64,
-    /// zstd level (1 = fastest … 19; 0 = zstd's default, 3). Default 1: measured as small as 3 on
-    /// these recordings (1.17 vs 1.14 MB for 10 s) and cheaper. Compression runs on the calling
-    /// thread (no zstd worker threads competing with the solver).
+    /// zstd level (1 = fastest … 19; 0 = zstd's default, 3). Default 1: about as small as 3 on
+    /// these recordings, and cheaper. Compression runs on the recorder's writer thread (no zstd
+    /// worker threads competing with the solver).
     pub zstd_level: u32,
 }
 
@@ -228,8 +226,8 @@ enum Packet {
     },
 }
 
-/// Packets handed over at once: one wake-up of the writer per batch, not per step (measured on the
-/// loaded 2-core machine: a wake-up per packet cost the stepping thread more than encoding did).
+/// Packets handed over at once: one wake-up of the writer per batch, not per step, which would
+/// cost the stepping thread more than the encoding (docs/recording.md, "The writer thread").
 const BATCH_PACKETS: usize = 64;
 /// Batches in flight at most; the stepping thread waits when the writer is this far behind.
 const QUEUE_BATCHES: usize = 32;
