@@ -6,8 +6,8 @@
 //! statics crate: the masses and the geometry are read from the file as written
 //! (`tracksim_scene::parse_file`, the serde types, before any resolving or mirroring), the arm and
 //! wheel positions, the hull's rotation, the bar and strut laws are written out below, and the
-//! statics are read from the binary's JSON. Whether the tracked settle succeeds is not tested here
-//! (docs/test-vehicles.md records where it stands).
+//! statics are read from the binary's JSON. With the project's defaults each settles on its tracks
+//! from both starts to the track criteria (docs/test-vehicles.md).
 
 mod common;
 
@@ -475,4 +475,50 @@ fn statics_loads_follow_the_spring_laws_on_the_level_hull() {
     }
     // The family covers both kinds of unit.
     assert!(units.contains_key("torsion_bar") && units.contains_key("hybrid"));
+}
+
+/// The vehicle's weight with both its tracks, N, from the file's masses: [`weight_n`] plus, per
+/// side, the shoes and end connectors of the loop, the sprocket, the idler and the return rollers.
+fn weight_with_tracks_n(file: &SceneFile) -> f64 {
+    let t = file.track.as_ref().expect("a track");
+    let loop_kg = f64::from(t.shoes_per_side) * (t.shoe_mass_kg + t.connector_mass_kg);
+    // The idler's mass is required; a roller's defaults to 30 kg (docs/scene-format.md).
+    let gear_kg = t.sprocket.mass_kg
+        + t.idler.mass_kg.expect("the idler's mass")
+        + t.return_rollers
+            .iter()
+            .map(|r| r.mass_kg.unwrap_or(30.0))
+            .sum::<f64>();
+    weight_n(file) + 2.0 * G * (loop_kg + gear_kg)
+}
+
+/// With the project's defaults (no `[track.solver]`, no `[track.settle]`), every test vehicle
+/// settles on its tracks, from its drop and from the analytic pose, to issue 20's criteria: every
+/// pin within 0.5 mm, no contact deeper than 2 mm, and the ground carrying the weight (summed here
+/// from the file) within 0.2 %. The defaults are what `docs/chain-methods.md` measured on other
+/// vehicles: a 1/240 s step in substeps of 1/3840 s (docs/simulation.md, "Defaults with the
+/// track").
+#[test]
+fn every_test_vehicle_settles_on_its_tracks_with_the_defaults() {
+    for path in vehicles() {
+        let p = path.to_str().unwrap();
+        let w = weight_with_tracks_n(&parse(&path));
+        for start in [&[][..], &["--from-statics"][..]] {
+            let mut args = vec!["settle", p, "--track", "--json"];
+            args.extend_from_slice(start);
+            let r = common::json(&args);
+            let what = format!("{} {}", path.display(), start.join(" "));
+            assert_eq!(r["settled"], Value::Bool(true), "{what}: not settled");
+            let d = &r["diagnostics"];
+            let gap = f(d, "max_pin_gap_m");
+            assert!(gap <= 5e-4, "{what}: pins {gap} m apart");
+            let pen = f(d, "max_penetration_m");
+            assert!(pen <= 2e-3, "{what}: penetration {pen} m");
+            let reaction = f(&r, "ground_reaction_n");
+            assert!(
+                (reaction / w - 1.0).abs() <= 2e-3,
+                "{what}: ground reaction {reaction} N, weight {w} N"
+            );
+        }
+    }
 }

@@ -10,6 +10,13 @@ use crate::{SimError, SimOptions};
 
 /// Damping ratio of the dynamic–dynamic (track) contacts when `[track.solver]` does not give one.
 pub const TRACK_CONTACT_DAMPING_RATIO: f64 = 1.0;
+/// The longest step of a run with the track when `[track.solver]` gives none, s: at 1/120 s the
+/// hybrid's chain on its idler arc blew up whatever the substeps (docs/chain-methods.md).
+pub const TRACK_MAX_DT_S: f64 = 1.0 / 240.0;
+/// The longest substep of a run with the track when `[track.solver]` gives no substeps, s: what
+/// closes the pins is the substep's length, and at 1/3840 s every vehicle tried settled with its
+/// pins within 0.22 mm (docs/chain-methods.md, docs/simulation.md, "Defaults with the track").
+pub const TRACK_MAX_SUBSTEP_S: f64 = 1.0 / 3840.0;
 
 /// The settings of a run: those of a drive, and those that only serve the settle.
 #[derive(Clone, Debug)]
@@ -34,8 +41,11 @@ impl SolverPlan {
         let mut track_contact_damping_ratio = None;
         let rigid = scene.terrain.soil_patches.is_empty();
         if let Some(t) = &scene.track {
-            s.dt_s = t.solver.dt_s.unwrap_or(s.dt_s);
-            s.substeps = t.solver.substeps.unwrap_or(s.substeps);
+            // The chain's defaults: a step and a substep short enough for any chain (the
+            // scene's own when shorter), unless `[track.solver]` says otherwise.
+            s.dt_s = t.solver.dt_s.unwrap_or(s.dt_s.min(TRACK_MAX_DT_S));
+            let substeps_wanted = (s.dt_s / TRACK_MAX_SUBSTEP_S - 1e-9).ceil() as u32;
+            s.substeps = t.solver.substeps.unwrap_or(s.substeps.max(substeps_wanted));
             // On rigid ground only: over soil the shoes flick at up to 1 m/s while settling
             // (docs/simulation.md).
             if rigid {
