@@ -180,7 +180,8 @@ fn evaluate(v: &Vehicle, pose: &HullPose) -> Result<Evaluation, StaticsError> {
     })
 }
 
-fn pose_of(x: &Vector3<f64>) -> HullPose {
+/// The pose of Newton's unknowns (clearance, pitch, roll).
+pub(crate) fn pose_of(x: &Vector3<f64>) -> HullPose {
     HullPose {
         clearance_m: x[0],
         pitch_rad: x[1],
@@ -199,15 +200,47 @@ const MAX_ITERATIONS: usize = 60;
 /// on the residual norm. At the solution every wheel must push on the ground, every arm lie between its
 /// stops and every strut keep gas volume; otherwise the error names the station.
 pub fn solve(v: &Vehicle) -> Result<Equilibrium, StaticsError> {
-    let mut x = Vector3::new(initial_clearance(v)?, 0.0, 0.0);
-    let mut eval = evaluate(v, &pose_of(&x))?;
+    let x = Vector3::new(initial_clearance(v)?, 0.0, 0.0);
+    let (x, eval, iterations) = newton(
+        x,
+        TOLERANCE,
+        "the equilibrium equations are singular (do both sides have wheels on the ground?)",
+        |pose| evaluate(v, pose),
+    )?;
+    finish(v, x, eval, iterations)
+}
+
+/// An evaluation of the equilibrium equations at a pose: their relative residuals (force, roll
+/// moment, pitch moment).
+pub(crate) trait PoseResidual {
+    fn residual(&self) -> Vector3<f64>;
+}
+
+impl PoseResidual for Evaluation {
+    fn residual(&self) -> Vector3<f64> {
+        self.residual
+    }
+}
+
+/// Newton's method on the pose (clearance, pitch, roll) from the start `x`, with a
+/// central-difference Jacobian and a backtracking line search on the residual norm, until every
+/// relative residual is at most `tolerance`; `singular` says what a singular Jacobian means.
+/// Returns the pose, its evaluation and the iterations. Shared by the bare statics and the statics
+/// with the track.
+pub(crate) fn newton<E: PoseResidual>(
+    mut x: Vector3<f64>,
+    tolerance: f64,
+    singular: &str,
+    evaluate: impl Fn(&HullPose) -> Result<E, StaticsError>,
+) -> Result<(Vector3<f64>, E, usize), StaticsError> {
+    let mut eval = evaluate(&pose_of(&x))?;
     let mut iterations = 0;
     let steps = [1e-6, 1e-7, 1e-7];
-    while eval.residual.amax() > TOLERANCE {
+    while eval.residual().amax() > tolerance {
         if iterations == MAX_ITERATIONS {
             return Err(StaticsError::Diverged {
                 iterations,
-                residual: eval.residual.amax(),
+                residual: eval.residual().amax(),
             });
         }
         iterations += 1;
@@ -217,22 +250,20 @@ pub fn solve(v: &Vehicle) -> Result<Equilibrium, StaticsError> {
             let mut xm = x;
             xp[k] += steps[k];
             xm[k] -= steps[k];
-            let rp = evaluate(v, &pose_of(&xp))?.residual;
-            let rm = evaluate(v, &pose_of(&xm))?.residual;
+            let rp = evaluate(&pose_of(&xp))?.residual();
+            let rm = evaluate(&pose_of(&xm))?.residual();
             jac.set_column(k, &((rp - rm) / (2.0 * steps[k])));
         }
-        let dx = jac.lu().solve(&(-eval.residual)).ok_or_else(|| {
-            StaticsError::NoEquilibrium(
-                "the equilibrium equations are singular (do both sides have wheels on the ground?)"
-                    .into(),
-            )
-        })?;
-        let norm0 = eval.residual.norm();
+        let dx = jac
+            .lu()
+            .solve(&(-eval.residual()))
+            .ok_or_else(|| StaticsError::NoEquilibrium(singular.into()))?;
+        let norm0 = eval.residual().norm();
         let mut alpha = 1.0;
         loop {
             let trial = x + alpha * dx;
-            if let Ok(e) = evaluate(v, &pose_of(&trial))
-                && e.residual.norm() < (1.0 - 1e-4 * alpha) * norm0
+            if let Ok(e) = evaluate(&pose_of(&trial))
+                && e.residual().norm() < (1.0 - 1e-4 * alpha) * norm0
             {
                 x = trial;
                 eval = e;
@@ -241,17 +272,17 @@ pub fn solve(v: &Vehicle) -> Result<Equilibrium, StaticsError> {
             alpha *= 0.5;
             if alpha < 1e-8 {
                 // No descent left: accept the point if it is converged to rounding, else fail.
-                if norm0 < 1e3 * TOLERANCE {
-                    return finish(v, x, eval, iterations);
+                if norm0 < 1e3 * tolerance {
+                    return Ok((x, eval, iterations));
                 }
                 return Err(StaticsError::Diverged {
                     iterations,
-                    residual: eval.residual.amax(),
+                    residual: eval.residual().amax(),
                 });
             }
         }
     }
-    finish(v, x, eval, iterations)
+    Ok((x, eval, iterations))
 }
 
 fn finish(

@@ -7,15 +7,24 @@
 //! end road wheels, and along every free stretch `T − w·z` is constant. The top run hangs between the
 //! sprocket and the idler at its horizontal tension and rests on whichever rollers (or road wheels)
 //! reach it. Derivation, checks and the comparison with the simulation: `docs/track-statics.md`.
+//!
+//! Reading order. `solve_impl` iterates the pose (`newton`, shared with the bare statics) and the
+//! loops' closure (`SideSetup::closure`, `next_extensions`) to a fixed point. Each evaluation of
+//! the pose (`Problem::evaluate`) weighs the vehicle, asks each side for its loop's forces
+//! (`SideSetup::state`: `Layout` → `SideLoop` → `SideLoop::balance` → `SideLoop::state`), puts
+//! them on the running gear (`running_gear_on_vehicle`) and on the wheels
+//! (`Problem::wheels_on_track`, `ground_push`), and sums the residuals (`Balance::residual`). A
+//! side's forces for one tension state are `SideLoop::forces`: the strands, the wrapped chain, the
+//! ground run, the top run on its supports (`hang`), and the strands at the idler and sprocket.
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Vector2, Vector3};
 use tracksim_scene::wrap::{self, Circle, Part};
 use tracksim_scene::{Side, Station, TensionerKind, Track, Vehicle};
 use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
 
-use crate::equilibrium::check_station;
+use crate::equilibrium::{PoseResidual, check_station, newton, pose_of};
 use crate::pose::HullPose;
 use crate::{Equilibrium, Residual, StaticsError, StationLoad, station_load};
 
@@ -184,37 +193,22 @@ pub fn solve_with_track_tensions(
     solve_impl(vehicle, track, Some(tensions))
 }
 
-type V2 = [f64; 2];
+/// The centre of a circle, hull (x, z).
+fn centre(c: &Circle) -> Vector2<f64> {
+    Vector2::new(c.x, c.z)
+}
 
-fn add(a: V2, b: V2) -> V2 {
-    [a[0] + b[0], a[1] + b[1]]
-}
-fn sub(a: V2, b: V2) -> V2 {
-    [a[0] - b[0], a[1] - b[1]]
-}
-fn scale(a: V2, s: f64) -> V2 {
-    [a[0] * s, a[1] * s]
-}
-fn dot(a: V2, b: V2) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
-}
-fn norm(a: V2) -> f64 {
-    a[0].hypot(a[1])
-}
-/// Moment about hull +y of force `f` at lever `r` (hull x, z).
-fn moment_y(r: V2, f: V2) -> f64 {
-    r[1] * f[0] - r[0] * f[1]
-}
-fn on_circle(c: &Circle, angle: f64) -> V2 {
-    [c.x + c.r * angle.cos(), c.z + c.r * angle.sin()]
+/// The point of circle `c` at `angle` (from hull +x towards +z).
+fn on_circle(c: &Circle, angle: f64) -> Vector2<f64> {
+    Vector2::new(c.x + c.r * angle.cos(), c.z + c.r * angle.sin())
 }
 
 /// The outer tangent from circle `a` to circle `b` of a belt that keeps both on its left: the two
 /// tangent points and the angle of the run (both points lie at `angle − π/2` on their circles).
-fn tangent(a: &Circle, b: &Circle) -> (V2, V2, f64) {
-    let d = [b.x - a.x, b.z - a.z];
-    let dl = norm(d);
-    let phi = d[1].atan2(d[0]) + ((a.r - b.r) / dl).asin();
+fn tangent(a: &Circle, b: &Circle) -> (Vector2<f64>, Vector2<f64>, f64) {
+    let d = centre(b) - centre(a);
+    let dl = d.norm();
+    let phi = d.y.atan2(d.x) + ((a.r - b.r) / dl).asin();
     let at = phi - FRAC_PI_2;
     (on_circle(a, at), on_circle(b, at), phi)
 }
@@ -228,15 +222,27 @@ struct Constants {
     bottom: f64,
 }
 
-/// A side's loop at a pose.
+impl Constants {
+    /// One tension round the loop.
+    fn one(c: f64) -> Constants {
+        Constants { top: c, bottom: c }
+    }
+}
+
+/// A side's loop at a pose: what the vehicle's balance needs from it.
 struct SideState {
     /// Strand force on each road wheel of the side (hull x, z), N.
-    wheel: Vec<V2>,
-    roller: Vec<V2>,
-    sprocket: V2,
+    wheel: Vec<Vector2<f64>>,
+    /// Force on each return roller (hull x, z), N.
+    roller: Vec<Vector2<f64>>,
+    /// Force on the sprocket (hull x, z), N.
+    sprocket: Vector2<f64>,
+    /// Couple on the sprocket about hull +y, N·m.
     sprocket_torque: f64,
-    idler: V2,
-    idler_centre: V2,
+    /// Force on the idler (hull x, z), N.
+    idler: Vector2<f64>,
+    /// The idler's centre at the tensioner's extension (hull x, z), m.
+    idler_centre: Vector2<f64>,
     report: TrackSideStatics,
 }
 
@@ -255,25 +261,26 @@ struct SideSetup<'a> {
 /// The top run's forces: on its end at `a`, at `b`, on each support it rests on (candidate index,
 /// force), and its arc length.
 struct Hang {
-    force_a: V2,
-    force_b: V2,
-    supports: Vec<(usize, V2)>,
+    force_a: Vector2<f64>,
+    force_b: Vector2<f64>,
+    supports: Vec<(usize, Vector2<f64>)>,
     length: f64,
 }
 
 /// The hanging top run between ends `a` and `b` (plane coordinates: x along the ground, z up) at
 /// horizontal tension `h`, weight `wt` per horizontal length, over point supports `cands`: the
 /// least concave majorant of the supports above the free parabola.
-fn hang(a: V2, b: V2, cands: &[V2], h: f64, wt: f64) -> Hang {
-    let d = if b[0] >= a[0] { 1.0 } else { -1.0 };
-    let l = (b[0] - a[0]) * d;
+fn hang(a: Vector2<f64>, b: Vector2<f64>, cands: &[Vector2<f64>], h: f64, wt: f64) -> Hang {
+    let d = if b.x >= a.x { 1.0 } else { -1.0 };
+    let l = (b.x - a.x) * d;
     let k = if h > 0.0 { wt / (2.0 * h) } else { 0.0 };
-    let p = |t: f64| a[1] + (b[1] - a[1]) * t / l - k * t * (l - t);
-    let dp = |t: f64| (b[1] - a[1]) / l - k * (l - 2.0 * t);
+    let p = |t: f64| a.y + (b.y - a.y) * t / l - k * t * (l - t);
+    let dp = |t: f64| (b.y - a.y) / l - k * (l - 2.0 * t);
+    // The supports above the free parabola, by their distance t along the span and height u above it.
     let mut pts: Vec<(f64, f64, Option<usize>)> = cands
         .iter()
         .enumerate()
-        .map(|(i, c)| ((c[0] - a[0]) * d, c[1], i))
+        .map(|(i, c)| ((c.x - a.x) * d, c.y, i))
         .filter(|(t, _, _)| *t > 1e-9 && *t < l - 1e-9)
         .map(|(t, z, i)| (t, z - p(t), Some(i)))
         .filter(|(_, u, _)| *u > 0.0)
@@ -314,31 +321,41 @@ fn hang(a: V2, b: V2, cands: &[V2], h: f64, wt: f64) -> Hang {
             let t = hull[j].0;
             (
                 hull[j].2.expect("an inner hull point is a support"),
-                [0.0, h * (slope(j, t) - slope(j - 1, t))],
+                Vector2::new(0.0, h * (slope(j, t) - slope(j - 1, t))),
             )
         })
         .collect();
     Hang {
-        force_a: [h * d, h * slope(0, 0.0)],
-        force_b: [-h * d, -h * slope(last, l)],
+        force_a: Vector2::new(h * d, h * slope(0, 0.0)),
+        force_b: Vector2::new(-h * d, -h * slope(last, l)),
         supports,
         length,
     }
 }
 
-impl SideSetup<'_> {
-    /// The loop at `pose` with the road wheels at `betas` (the side's), the idler `ext` out, and
-    /// the given tensions (or, `None`, the one tension of the tensioner's balance).
-    fn state(
-        &self,
-        pose: &HullPose,
-        betas: &[f64],
-        ext: f64,
-        given: Option<StrandTensions>,
-    ) -> Result<SideState, StaticsError> {
-        let t = self.track;
-        let circles = wrap::circles(t, &self.stations, betas, ext);
-        let name = self.side.name();
+/// The order in which a side's loop touches its circles, checked against the layout the string
+/// model supports: road wheels at the bottom, one end, rollers only, the other end.
+struct Layout {
+    /// The side's circles as `wrap::circles` lists them (the forces are kept in this order).
+    circles: Vec<Circle>,
+    /// The end road wheel the loop climbs from to `tops[0]`.
+    lead: Circle,
+    /// The top run's supports in the loop's order: an end (sprocket or idler), the rollers, the
+    /// other end.
+    tops: Vec<Circle>,
+    /// The end road wheel the loop comes down to from the last of `tops`.
+    trail: Circle,
+    /// Whether `tops[0]` is the sprocket (else it is the idler).
+    sprocket_first: bool,
+    /// Length of the belt round the circles with straight runs, m.
+    belt_length_m: f64,
+}
+
+impl Layout {
+    /// The layout of the side's circles with the road wheels at `betas` and the idler `ext` out.
+    fn new(setup: &SideSetup, betas: &[f64], ext: f64) -> Result<Layout, StaticsError> {
+        let circles = wrap::circles(setup.track, &setup.stations, betas, ext);
+        let name = setup.side.name();
         let belt = wrap::Belt::around(&circles).map_err(|e| {
             StaticsError::NoEquilibrium(format!("the {name} track cannot be wrapped: {e}"))
         })?;
@@ -361,9 +378,7 @@ impl SideSetup<'_> {
         if m < 2 || cyc.iter().filter(|c| !road(c)).count() != m {
             return Err(unsupported());
         }
-        let (lead, trail) = (cyc[k0], cyc[(k0 + m + 1) % n]);
-        let (s1, sm) = (tops[0], tops[m - 1]);
-        let sprocket_first = match (s1.part, sm.part) {
+        let sprocket_first = match (tops[0].part, tops[m - 1].part) {
             (Part::Sprocket, Part::Idler) => true,
             (Part::Idler, Part::Sprocket) => false,
             _ => return Err(unsupported()),
@@ -374,264 +389,488 @@ impl SideSetup<'_> {
         {
             return Err(unsupported());
         }
+        Ok(Layout {
+            lead: cyc[k0],
+            trail: cyc[(k0 + m + 1) % n],
+            circles,
+            tops,
+            sprocket_first,
+            belt_length_m: belt.length_m,
+        })
+    }
 
-        // The plane: world up projected on the hull x–z plane, and along the ground.
+    /// Where `part` is in `circles`.
+    fn index(&self, part: Part) -> usize {
+        self.circles.iter().position(|c| c.part == part).unwrap()
+    }
+
+    /// The top run's first end support (`s1`).
+    fn first_end(&self) -> Circle {
+        self.tops[0]
+    }
+
+    /// The top run's last end support (`sm`).
+    fn last_end(&self) -> Circle {
+        self.tops[self.tops.len() - 1]
+    }
+}
+
+/// A side's hull x–z plane at a pose: world up projected into it, the ground's direction, and the
+/// weight's direction (per newton of weight).
+struct Plane {
+    pose: HullPose,
+    /// Hull y of the plane.
+    y: f64,
+    /// Length of world up's projection into the plane (1 on a level hull).
+    gin: f64,
+    /// World up in the plane, unit.
+    up: Vector2<f64>,
+    /// Along the ground in the plane, unit.
+    along: Vector2<f64>,
+    /// The weight of one newton, in the plane.
+    weight_dir: Vector2<f64>,
+}
+
+impl Plane {
+    fn new(pose: &HullPose, y: f64) -> Plane {
         let up3 = pose.rotation().transpose() * Vector3::z();
         let gin = up3.x.hypot(up3.z);
-        let up = [up3.x / gin, up3.z / gin];
-        let along = [up[1], -up[0]];
-        let weight_dir = [-up3.x, -up3.z]; // weight per newton of weight, in the plane
-        let zw = |p: V2| pose.to_world(&Vector3::new(p[0], self.y, p[1])).z;
-        let to_plane = |p: V2| [dot(p, along), dot(p, up)];
-        let from_plane = |f: V2| add(scale(along, f[0]), scale(up, f[1]));
+        let up = Vector2::new(up3.x / gin, up3.z / gin);
+        Plane {
+            pose: *pose,
+            y,
+            gin,
+            up,
+            along: Vector2::new(up.y, -up.x),
+            weight_dir: Vector2::new(-up3.x, -up3.z),
+        }
+    }
 
-        // Fixed geometry: the two strands, the ends of the top run, the ground run.
-        let (lp, lq, lphi) = tangent(&lead, &s1);
-        let (tp, tq, tphi) = tangent(&sm, &trail);
-        let (a, _, a_phi) = tangent(&s1, &tops[1]);
-        let (_, b, b_phi) = tangent(&tops[m - 2], &sm);
-        let bottom = (-up[1]).atan2(-up[0]);
+    /// World height of a point (hull x, z) of the plane.
+    fn z_world(&self, p: Vector2<f64>) -> f64 {
+        self.pose.to_world(&Vector3::new(p.x, self.y, p.y)).z
+    }
+
+    /// A point (hull x, z) in ground coordinates (along, up).
+    fn ground_coords(&self, p: Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(p.dot(&self.along), p.dot(&self.up))
+    }
+
+    /// A vector in ground coordinates (along, up) back in hull (x, z).
+    fn hull_vector(&self, f: Vector2<f64>) -> Vector2<f64> {
+        self.along * f.x + self.up * f.y
+    }
+
+    /// The world-vertical component of a force (hull x, z).
+    fn vertical(&self, f: Vector2<f64>) -> f64 {
+        -f.dot(&self.weight_dir)
+    }
+}
+
+/// A straight strand between two circles: from `p` on `from` to `q` on `to`, unit `u` from `p`
+/// to `q`.
+struct Strand {
+    from: Part,
+    to: Part,
+    p: Vector2<f64>,
+    q: Vector2<f64>,
+    u: Vector2<f64>,
+    length: f64,
+}
+
+impl Strand {
+    /// The strand along the tangent from `a` to `b`, and the angle of the run.
+    fn between(a: &Circle, b: &Circle) -> (Strand, f64) {
+        let (p, q, phi) = tangent(a, b);
+        let length = (q - p).norm();
+        let strand = Strand {
+            from: a.part,
+            to: b.part,
+            p,
+            q,
+            u: (q - p) * (1.0 / length),
+            length,
+        };
+        (strand, phi)
+    }
+}
+
+/// The chain wrapped on `circle` from angle `start` through `sweep`.
+#[derive(Clone, Copy)]
+struct Arc {
+    circle: Circle,
+    start: f64,
+    sweep: f64,
+}
+
+/// The forces of the track on a side's circles (in `Layout::circles`' order), and the couple of
+/// those on the sprocket about its axle.
+struct OnParts {
+    on: Vec<Vector2<f64>>,
+    sprocket_torque: f64,
+}
+
+impl OnParts {
+    /// Add force `f` acting at `at` (hull x, z) on `part`.
+    fn push(&mut self, layout: &Layout, part: Part, f: Vector2<f64>, at: Vector2<f64>) {
+        let i = layout.index(part);
+        self.on[i] += f;
+        if part == Part::Sprocket {
+            let sp = layout.circles[layout.index(Part::Sprocket)];
+            self.sprocket_torque += f.perp(&(at - centre(&sp)));
+        }
+    }
+}
+
+/// The track's forces on a side for one tension state and weight per length.
+struct LoopForces {
+    parts: OnParts,
+    /// Length of the modelled pin line, m.
+    length: f64,
+    /// Horizontal tension of the top run, N.
+    h: f64,
+    /// The supports the top run rests on.
+    top_on: Vec<Part>,
+    /// Tension and direction (away from it) of the idler's strands: top run, then to the ground.
+    idler_t: [f64; 2],
+    idler_u: [Vector2<f64>; 2],
+    /// Ground-run tension under `lead`, then under `trail`.
+    ground_t: [f64; 2],
+    /// Tension of the sprocket's strands: top, then bottom.
+    sprocket_t: [f64; 2],
+}
+
+/// A side's loop at a pose with its arm angles and tensioner extension: the geometry, fixed while
+/// the tension and the weight per length are solved.
+struct SideLoop<'a> {
+    setup: &'a SideSetup<'a>,
+    layout: Layout,
+    plane: Plane,
+    /// The strand from `lead` up to the first end, and from the last end down to `trail`.
+    strands: [Strand; 2],
+    /// The chain wrapped on `lead`, the first end, the last end and `trail`.
+    arcs: [Arc; 4],
+    arc_length: f64,
+    /// Where the top run leaves the first end and reaches the last (hull x, z).
+    top_ends: [Vector2<f64>; 2],
+    /// Top-run supports in ground coordinates, and their parts.
+    supports: Vec<Vector2<f64>>,
+    support_parts: Vec<Part>,
+    /// The ground run's ends under `lead` and `trail` (hull x, z).
+    ground_ends: [Vector2<f64>; 2],
+    ground_length: f64,
+    /// Along the ground run from `lead` to `trail`.
+    u_ground: Vector2<f64>,
+    /// Weight of the whole loop, N.
+    loop_weight: f64,
+}
+
+impl<'a> SideLoop<'a> {
+    /// The strands, wraps, top-run ends and supports, and ground run of the layout at `pose`.
+    fn new(setup: &'a SideSetup<'a>, layout: Layout, pose: &HullPose) -> SideLoop<'a> {
+        let t = setup.track;
+        let plane = Plane::new(pose, setup.y);
+        let (lead, trail) = (layout.lead, layout.trail);
+        let (s1, sm) = (layout.first_end(), layout.last_end());
+        let m = layout.tops.len();
+        let (lead_strand, lphi) = Strand::between(&lead, &s1);
+        let (trail_strand, tphi) = Strand::between(&sm, &trail);
+        let (a, _, a_phi) = tangent(&s1, &layout.tops[1]);
+        let (_, b, b_phi) = tangent(&layout.tops[m - 2], &sm);
+        let bottom = (-plane.up.y).atan2(-plane.up.x);
         let g_lead = on_circle(&lead, bottom);
         let g_trail = on_circle(&trail, bottom);
-        let ground_len = norm(sub(g_lead, g_trail));
-        let u_ground = scale(sub(g_trail, g_lead), 1.0 / ground_len.max(1e-300));
+        let ground_length = (g_lead - g_trail).norm();
+        let u_ground = (g_trail - g_lead) * (1.0 / ground_length.max(1e-300));
         let sweep = |from: f64, to: f64| (to - from).rem_euclid(TAU);
+        let arc = |circle: Circle, start: f64, end: f64| Arc {
+            circle,
+            start,
+            sweep: sweep(start, end),
+        };
         let arcs = [
-            (lead, bottom, sweep(bottom, lphi - FRAC_PI_2)),
-            (
-                s1,
-                lphi - FRAC_PI_2,
-                sweep(lphi - FRAC_PI_2, a_phi - FRAC_PI_2),
-            ),
-            (
-                sm,
-                b_phi - FRAC_PI_2,
-                sweep(b_phi - FRAC_PI_2, tphi - FRAC_PI_2),
-            ),
-            (trail, tphi - FRAC_PI_2, sweep(tphi - FRAC_PI_2, bottom)),
+            arc(lead, bottom, lphi - FRAC_PI_2),
+            arc(s1, lphi - FRAC_PI_2, a_phi - FRAC_PI_2),
+            arc(sm, b_phi - FRAC_PI_2, tphi - FRAC_PI_2),
+            arc(trail, tphi - FRAC_PI_2, bottom),
         ];
-        let arc_len: f64 = arcs.iter().map(|(c, _, s)| c.r * s).sum();
-        let (l_lead, l_trail) = (norm(sub(lq, lp)), norm(sub(tq, tp)));
-        let (u_lead, u_trail) = (
-            scale(sub(lq, lp), 1.0 / l_lead),
-            scale(sub(tq, tp), 1.0 / l_trail),
-        );
+        let arc_length: f64 = arcs.iter().map(|a| a.circle.r * a.sweep).sum();
         // Top-run supports: every roller's top and every road wheel's (a shoe lying on it).
-        let mut cands = Vec::new();
-        let mut cand_part = Vec::new();
-        for c in &circles {
+        let mut supports = Vec::new();
+        let mut support_parts = Vec::new();
+        for c in &layout.circles {
             let r = match c.part {
                 Part::Roller(_) => c.r,
                 Part::RoadWheel(_) => c.r.hypot(0.5 * t.shoe_pin_spacing_m),
                 _ => continue,
             };
-            cands.push(to_plane(add([c.x, c.z], scale(up, r))));
-            cand_part.push(c.part);
+            supports.push(plane.ground_coords(centre(c) + plane.up * r));
+            support_parts.push(c.part);
         }
-        let (pa, pb) = (to_plane(a), to_plane(b));
-        let loop_weight = t.shoes_per_side as f64 * t.link_mass_kg() * G;
+        SideLoop {
+            setup,
+            layout,
+            plane,
+            strands: [lead_strand, trail_strand],
+            arcs,
+            arc_length,
+            top_ends: [a, b],
+            supports,
+            support_parts,
+            ground_ends: [g_lead, g_trail],
+            ground_length,
+            u_ground,
+            loop_weight: t.shoes_per_side as f64 * t.link_mass_kg() * G,
+        }
+    }
 
-        // Forces for a tension state and a weight per length `w`.
-        struct Forces {
-            on: Vec<V2>, // per circle of `circles`
-            sprocket_torque: f64,
-            length: f64,
-            h: f64,
-            top_on: Vec<Part>,
-            idler_t: [f64; 2],
-            idler_u: [V2; 2],
-            ground_t: [f64; 2],
-            sprocket_t: [f64; 2],
-        }
-        let idx = |part: Part| circles.iter().position(|c| c.part == part).unwrap();
-        let forces = |c: Constants, w: f64| -> Forces {
-            let mut on = vec![[0.0; 2]; circles.len()];
-            let mut torque = 0.0;
-            let sp = circles[idx(Part::Sprocket)];
-            let mut push = |part: Part, f: V2, at: V2, on: &mut Vec<V2>| {
-                on[idx(part)] = add(on[idx(part)], f);
-                if part == Part::Sprocket {
-                    torque += moment_y(sub(at, [sp.x, sp.z]), f);
-                }
-            };
-            // Stretch constants: the lead strand is the sprocket's bottom strand when the sprocket
-            // comes first, else it runs round the idler from the top run.
-            let (c_lead, c_trail) = if sprocket_first {
-                (c.bottom, c.top)
-            } else {
-                (c.top, c.bottom)
-            };
-            // Strands: tension at the mid-height along the run, half the weight at each end.
-            // The pull of each strand on its upper end (s1 for the lead strand, sm for the trail
-            // strand): the tension and tangent there of the strand's parabola.
-            let mut ends = [[0.0; 2]; 2];
-            for (k, (p, q, u, l, cst, from, to)) in [
-                (lp, lq, u_lead, l_lead, c_lead, lead.part, s1.part),
-                (tp, tq, u_trail, l_trail, c_trail, sm.part, trail.part),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                let ts = cst + w * zw(scale(add(p, q), 0.5));
-                let half = scale(weight_dir, 0.5 * w * l);
-                let (at_p, at_q) = (add(scale(u, ts), half), add(scale(u, -ts), half));
-                push(from, at_p, p, &mut on);
-                push(to, at_q, q, &mut on);
-                ends[k] = if k == 0 { at_q } else { at_p };
-            }
-            // Arcs: their weight on their circle (at the arc's centroid, for the sprocket's couple).
-            for (circle, a0, s) in arcs {
-                let f = scale(weight_dir, w * circle.r * s);
-                let mid = a0 + 0.5 * s;
-                let k = if s > 1e-12 {
-                    (0.5 * s).sin() / (0.5 * s)
-                } else {
-                    1.0
-                };
-                let at = add(
-                    [circle.x, circle.z],
-                    scale([mid.cos(), mid.sin()], circle.r * k),
-                );
-                push(circle.part, f, at, &mut on);
-            }
-            // Ground run: its ends pull the end wheels towards each other.
-            let zg = zw(g_lead);
-            let ground_t = [c_lead + w * zg, c_trail + w * zw(g_trail)];
-            push(lead.part, scale(u_ground, ground_t[0]), g_lead, &mut on);
-            push(trail.part, scale(u_ground, -ground_t[1]), g_trail, &mut on);
-            // Top run: the stretch constant of the top run gives the tension at its end on s1.
-            // Its horizontal tension from the tension at the sprocket's end, `C + w·z` there.
-            let wt0 = w * gin;
-            let t_end = c.top + w * zw(if sprocket_first { a } else { b });
-            let (mut h, mut wt) = (t_end, wt0);
-            let mut hg = hang(pa, pb, &cands, h, wt);
-            for _ in 0..50 {
-                let s0 = if sprocket_first {
-                    hg.force_a[1] / h.max(1e-300)
-                } else {
-                    -hg.force_b[1] / h.max(1e-300)
-                };
-                let h_new = t_end / (1.0 + s0 * s0).sqrt();
-                let wt_new = wt0 * hg.length / (pb[0] - pa[0]).abs();
-                let done = (h_new - h).abs() <= 1e-14 * h.abs().max(1.0)
-                    && (wt_new - wt).abs() <= 1e-14 * wt.abs().max(1.0);
-                h = h_new;
-                wt = wt_new;
-                hg = hang(pa, pb, &cands, h, wt);
-                if done {
-                    break;
-                }
-            }
-            push(s1.part, from_plane(hg.force_a), a, &mut on);
-            push(sm.part, from_plane(hg.force_b), b, &mut on);
-            let mut top_on = Vec::new();
-            for (i, f) in &hg.supports {
-                let c = cand_part[*i];
-                let cc = circles[idx(c)];
-                push(c, from_plane(*f), [cc.x, cc.z], &mut on);
-                top_on.push(c);
-            }
-            // The idler's strands and the sprocket's, tension and direction away from it.
-            let unit = |f: V2| {
-                let t = norm(f);
-                (t, scale(f, 1.0 / t.max(1e-300)))
-            };
-            let (t_a, u_a) = unit(from_plane(hg.force_a));
-            let (t_b, u_b) = unit(from_plane(hg.force_b));
-            let (t_l, u_l) = unit(ends[0]);
-            let (t_t, u_t) = unit(ends[1]);
-            let (idler_t, idler_u, sprocket_t) = if sprocket_first {
-                ([t_b, t_t], [u_b, u_t], [t_a, t_l])
-            } else {
-                ([t_a, t_l], [u_a, u_l], [t_b, t_t])
-            };
-            Forces {
-                on,
-                sprocket_torque: torque,
-                length: ground_len + l_lead + l_trail + arc_len + hg.length,
-                h,
-                top_on,
-                idler_t,
-                idler_u,
-                ground_t,
-                sprocket_t,
-            }
+    /// The track's forces on every part for stretch constants `c` and weight per length `w`.
+    fn forces(&self, c: Constants, w: f64) -> LoopForces {
+        let mut parts = OnParts {
+            on: vec![Vector2::zeros(); self.layout.circles.len()],
+            sprocket_torque: 0.0,
         };
+        // The lead strand is the sprocket's bottom strand when the sprocket comes first, else it
+        // runs round the idler from the top run.
+        let (c_lead, c_trail) = if self.layout.sprocket_first {
+            (c.bottom, c.top)
+        } else {
+            (c.top, c.bottom)
+        };
+        let ends = self.strand_forces([c_lead, c_trail], w, &mut parts);
+        self.wrap_weights(w, &mut parts);
+        let ground_t = self.ground_run(c_lead, c_trail, w, &mut parts);
+        let (h, hg) = self.top_run(c.top, w);
+        let top_on = self.top_run_forces(&hg, &mut parts);
+        let (idler_t, idler_u, sprocket_t) = self.end_strands(&hg, ends);
+        LoopForces {
+            parts,
+            length: self.ground_length
+                + self.strands[0].length
+                + self.strands[1].length
+                + self.arc_length
+                + hg.length,
+            h,
+            top_on,
+            idler_t,
+            idler_u,
+            ground_t,
+            sprocket_t,
+        }
+    }
 
-        let id_i = idx(Part::Idler);
-        let idler_centre = [circles[id_i].x, circles[id_i].z];
-        let dir = [
-            t.tensioner.direction_rad.cos(),
-            t.tensioner.direction_rad.sin(),
-        ];
-        let idler_weight = scale(weight_dir, t.idler.mass_kg * G);
-        let spring = match t.tensioner.kind {
+    /// The two strands: tension at their mid-height along the run, half their weight at each end
+    /// (a shallow parabola's pull at its ends). Returns the pull of each on its upper end (the
+    /// first end for the lead strand, the last end for the trail strand).
+    fn strand_forces(&self, consts: [f64; 2], w: f64, parts: &mut OnParts) -> [Vector2<f64>; 2] {
+        let mut ends = [Vector2::zeros(); 2];
+        for (k, (s, cst)) in self.strands.iter().zip(consts).enumerate() {
+            let ts = cst + w * self.plane.z_world((s.p + s.q) * 0.5);
+            let half = self.plane.weight_dir * (0.5 * w * s.length);
+            let (at_p, at_q) = (s.u * ts + half, s.u * -ts + half);
+            parts.push(&self.layout, s.from, at_p, s.p);
+            parts.push(&self.layout, s.to, at_q, s.q);
+            ends[k] = if k == 0 { at_q } else { at_p };
+        }
+        ends
+    }
+
+    /// The weight of the chain wrapped on each circle, at the arc's centroid (for the sprocket's
+    /// couple).
+    fn wrap_weights(&self, w: f64, parts: &mut OnParts) {
+        for Arc {
+            circle,
+            start,
+            sweep,
+        } in self.arcs
+        {
+            let f = self.plane.weight_dir * (w * circle.r * sweep);
+            let mid = start + 0.5 * sweep;
+            let k = if sweep > 1e-12 {
+                (0.5 * sweep).sin() / (0.5 * sweep)
+            } else {
+                1.0
+            };
+            let at = centre(&circle) + Vector2::new(mid.cos(), mid.sin()) * (circle.r * k);
+            parts.push(&self.layout, circle.part, f, at);
+        }
+    }
+
+    /// The ground run's pull on the end wheels, towards each other; returns its tension at its
+    /// ends (under `lead`, under `trail`).
+    fn ground_run(&self, c_lead: f64, c_trail: f64, w: f64, parts: &mut OnParts) -> [f64; 2] {
+        let [g_lead, g_trail] = self.ground_ends;
+        let zg = self.plane.z_world(g_lead);
+        let ground_t = [c_lead + w * zg, c_trail + w * self.plane.z_world(g_trail)];
+        let (lead, trail) = (self.layout.lead.part, self.layout.trail.part);
+        parts.push(&self.layout, lead, self.u_ground * ground_t[0], g_lead);
+        parts.push(&self.layout, trail, self.u_ground * -ground_t[1], g_trail);
+        ground_t
+    }
+
+    /// The top run hanging between its ends: its horizontal tension `H` from the tension at the
+    /// sprocket's end (`C_top + w·z` there, `H = T/√(1 + z′²)`) and its weight per horizontal
+    /// length so that the span carries its whole arc length, to a fixed point.
+    fn top_run(&self, c_top: f64, w: f64) -> (f64, Hang) {
+        let [a, b] = self.top_ends;
+        let (pa, pb) = (self.plane.ground_coords(a), self.plane.ground_coords(b));
+        let sprocket_first = self.layout.sprocket_first;
+        let wt0 = w * self.plane.gin;
+        let t_end = c_top + w * self.plane.z_world(if sprocket_first { a } else { b });
+        let (mut h, mut wt) = (t_end, wt0);
+        let mut hg = hang(pa, pb, &self.supports, h, wt);
+        for _ in 0..50 {
+            let s0 = if sprocket_first {
+                hg.force_a.y / h.max(1e-300)
+            } else {
+                -hg.force_b.y / h.max(1e-300)
+            };
+            let h_new = t_end / (1.0 + s0 * s0).sqrt();
+            let wt_new = wt0 * hg.length / (pb.x - pa.x).abs();
+            let done = (h_new - h).abs() <= 1e-14 * h.abs().max(1.0)
+                && (wt_new - wt).abs() <= 1e-14 * wt.abs().max(1.0);
+            h = h_new;
+            wt = wt_new;
+            hg = hang(pa, pb, &self.supports, h, wt);
+            if done {
+                break;
+            }
+        }
+        (h, hg)
+    }
+
+    /// The hanging top run's pull on its two ends and its push on the supports it rests on;
+    /// returns those supports.
+    fn top_run_forces(&self, hg: &Hang, parts: &mut OnParts) -> Vec<Part> {
+        let [a, b] = self.top_ends;
+        let (s1, sm) = (self.layout.first_end().part, self.layout.last_end().part);
+        parts.push(&self.layout, s1, self.plane.hull_vector(hg.force_a), a);
+        parts.push(&self.layout, sm, self.plane.hull_vector(hg.force_b), b);
+        let mut top_on = Vec::new();
+        for (i, f) in &hg.supports {
+            let c = self.support_parts[*i];
+            let cc = self.layout.circles[self.layout.index(c)];
+            parts.push(&self.layout, c, self.plane.hull_vector(*f), centre(&cc));
+            top_on.push(c);
+        }
+        top_on
+    }
+
+    /// The idler's two strands (tension, direction away from it: top run, then to the ground) and
+    /// the sprocket's two tensions (top, bottom), from the top run's end forces and the strands'
+    /// pull on their upper ends.
+    fn end_strands(
+        &self,
+        hg: &Hang,
+        ends: [Vector2<f64>; 2],
+    ) -> ([f64; 2], [Vector2<f64>; 2], [f64; 2]) {
+        let unit = |f: Vector2<f64>| {
+            let t = f.norm();
+            (t, f * (1.0 / t.max(1e-300)))
+        };
+        let (t_a, u_a) = unit(self.plane.hull_vector(hg.force_a));
+        let (t_b, u_b) = unit(self.plane.hull_vector(hg.force_b));
+        let (t_l, u_l) = unit(ends[0]);
+        let (t_t, u_t) = unit(ends[1]);
+        if self.layout.sprocket_first {
+            ([t_b, t_t], [u_b, u_t], [t_a, t_l])
+        } else {
+            ([t_a, t_l], [u_a, u_l], [t_b, t_t])
+        }
+    }
+
+    /// The idler's centre (hull x, z).
+    fn idler_centre(&self) -> Vector2<f64> {
+        centre(&self.layout.circles[self.layout.index(Part::Idler)])
+    }
+
+    /// The tensioner's slide direction (outwards, hull x, z).
+    fn slide(&self) -> Vector2<f64> {
+        let d = self.setup.track.tensioner.direction_rad;
+        Vector2::new(d.cos(), d.sin())
+    }
+
+    /// The sprung tensioner's force at extension `ext`, `preload − k·x` (`None`: fixed).
+    fn spring(&self, ext: f64) -> Option<f64> {
+        match self.setup.track.tensioner.kind {
             TensionerKind::Spring {
                 preload_n,
                 stiffness_n_per_m,
             } => Some(preload_n - stiffness_n_per_m * ext),
             TensionerKind::Fixed => None,
-        };
-        // The slide's force that holds the idler: −(track force + weight) along the slide.
-        let needed = |f: &Forces| -dot(add(f.on[id_i], idler_weight), dir);
+        }
+    }
 
-        // The weight per length makes the modelled path carry the loop's weight exactly.
-        let mut w = loop_weight / belt.length_m;
-        let mut consts = Constants {
-            top: 0.0,
-            bottom: 0.0,
-        };
-        let mut f = forces(consts, w);
-        let mut first = true;
+    /// The slide's force that holds the idler: −(track force + the idler's weight) along the slide.
+    fn idler_hold(&self, f: &LoopForces) -> f64 {
+        let idler_weight = self.plane.weight_dir * (self.setup.track.idler.mass_kg * G);
+        -(f.parts.on[self.layout.index(Part::Idler)] + idler_weight).dot(&self.slide())
+    }
+
+    /// The one stretch constant at which the idler's balance on its slide holds against the
+    /// tensioner's force `target`, by a secant.
+    fn tensioner_constant(&self, target: f64, w: f64) -> f64 {
+        let eval = |c: f64| self.idler_hold(&self.forces(Constants::one(c), w)) - target;
+        let mut c0 = 0.5 * target - w * self.plane.z_world(self.idler_centre());
+        let mut c1 = c0 + 0.01 * c0.abs() + 1.0;
+        let (mut g0, mut g1) = (eval(c0), eval(c1));
         for _ in 0..40 {
-            consts = match given {
-                // At the sprocket's departure points `T = C + w·z`; then corrected until the
-                // strands' pull there is the given tension.
-                Some(g) if first => {
-                    let (zt, zb) = if sprocket_first {
-                        (zw(a), zw(lq))
-                    } else {
-                        (zw(b), zw(tp))
-                    };
-                    Constants {
-                        top: g.top_n - w * zt,
-                        bottom: g.bottom_n - w * zb,
-                    }
-                }
-                Some(g) => Constants {
+            if g1 == g0 || g1.abs() <= 1e-12 * target.abs().max(1.0) {
+                break;
+            }
+            let c2 = c1 - g1 * (c1 - c0) / (g1 - g0);
+            (c0, g0) = (c1, g1);
+            c1 = c2;
+            g1 = eval(c1);
+        }
+        c1
+    }
+
+    /// The constants that give tensions `g` at the sprocket's departure points (`T = C + w·z`
+    /// there), before the correction for the strands' sag.
+    fn given_constants(&self, g: StrandTensions, w: f64) -> Constants {
+        let [a, b] = self.top_ends;
+        let (zt, zb) = if self.layout.sprocket_first {
+            (self.plane.z_world(a), self.plane.z_world(self.strands[0].q))
+        } else {
+            (self.plane.z_world(b), self.plane.z_world(self.strands[1].p))
+        };
+        Constants {
+            top: g.top_n - w * zt,
+            bottom: g.bottom_n - w * zb,
+        }
+    }
+
+    /// The tension state and weight per length: the tensions from the tensioner's balance at
+    /// extension `ext` (or, given, corrected until the strands' pull at the sprocket is the given
+    /// tension), the weight per length so that the modelled path carries the loop's weight.
+    fn balance(
+        &self,
+        ext: f64,
+        given: Option<StrandTensions>,
+    ) -> Result<(LoopForces, f64), StaticsError> {
+        let mut w = self.loop_weight / self.layout.belt_length_m;
+        let mut consts = Constants::one(0.0);
+        let mut last: Option<LoopForces> = None;
+        for _ in 0..40 {
+            consts = match (given, &last) {
+                (Some(g), None) => self.given_constants(g, w),
+                (Some(g), Some(f)) => Constants {
                     top: consts.top + g.top_n - f.sprocket_t[0],
                     bottom: consts.bottom + g.bottom_n - f.sprocket_t[1],
                 },
-                None => {
-                    let target = spring.ok_or_else(|| {
+                (None, _) => {
+                    let target = self.spring(ext).ok_or_else(|| {
                         StaticsError::NoEquilibrium(format!(
-                            "the {name} track's tensioner is fixed: its tension is not set by the statics; give the strand tensions (solve_with_track_tensions)"
+                            "the {} track's tensioner is fixed: its tension is not set by the statics; give the strand tensions (solve_with_track_tensions)",
+                            self.setup.side.name()
                         ))
                     })?;
-                    // Secant on the one constant: the idler's balance along its slide.
-                    let eval =
-                        |c: f64| needed(&forces(Constants { top: c, bottom: c }, w)) - target;
-                    let mut c0 = 0.5 * target - w * zw(idler_centre);
-                    let mut c1 = c0 + 0.01 * c0.abs() + 1.0;
-                    let (mut g0, mut g1) = (eval(c0), eval(c1));
-                    for _ in 0..40 {
-                        if g1 == g0 || g1.abs() <= 1e-12 * target.abs().max(1.0) {
-                            break;
-                        }
-                        let c2 = c1 - g1 * (c1 - c0) / (g1 - g0);
-                        (c0, g0) = (c1, g1);
-                        c1 = c2;
-                        g1 = eval(c1);
-                    }
-                    Constants {
-                        top: c1,
-                        bottom: c1,
-                    }
+                    Constants::one(self.tensioner_constant(target, w))
                 }
             };
-            f = forces(consts, w);
-            first = false;
-            let w_new = loop_weight / f.length;
+            let f = self.forces(consts, w);
+            let w_new = self.loop_weight / f.length;
             let off = given.map_or(0.0, |g| {
                 (g.top_n - f.sprocket_t[0])
                     .abs()
@@ -640,22 +879,35 @@ impl SideSetup<'_> {
             });
             let done = (w_new - w).abs() <= 1e-14 * w && off <= 1e-13;
             w = w_new;
+            last = Some(f);
             if done {
                 break;
             }
         }
+        Ok((last.expect("one pass at least"), w))
+    }
 
-        let vertical = |v: V2| -dot(v, weight_dir);
-        let rollers: Vec<V2> = (0..t.return_rollers.len())
-            .map(|i| f.on[idx(Part::Roller(i))])
+    /// The side's report and the forces the vehicle's balance needs, from the solved forces `f`
+    /// at weight per length `w`.
+    fn state(&self, f: &LoopForces, w: f64, ext: f64, given: bool) -> SideState {
+        let (setup, layout, plane) = (self.setup, &self.layout, &self.plane);
+        let on = |part: Part| f.parts.on[layout.index(part)];
+        let force = |part: TrackPart, v: Vector2<f64>| PartForce {
+            part,
+            force_n: v.into(),
+            vertical_n: plane.vertical(v),
+        };
+        let rollers: Vec<Vector2<f64>> = (0..setup.track.return_rollers.len())
+            .map(|i| on(Part::Roller(i)))
             .collect();
-        let wheels: Vec<V2> = (0..self.stations.len())
-            .map(|i| f.on[idx(Part::RoadWheel(i))])
+        let wheels: Vec<Vector2<f64>> = (0..setup.stations.len())
+            .map(|i| on(Part::RoadWheel(i)))
             .collect();
-        let total = f.on.iter().fold([0.0, 0.0], |s, v| add(s, *v));
+        let total = f.parts.on.iter().fold(Vector2::zeros(), |s, v| s + v);
+        let ground_length = self.ground_length;
         let report = TrackSideStatics {
-            side: self.side,
-            tension_source: if given.is_some() {
+            side: setup.side,
+            tension_source: if given {
                 TensionSource::Given
             } else {
                 TensionSource::Tensioner
@@ -663,55 +915,39 @@ impl SideSetup<'_> {
             top_strand_tension_n: f.sprocket_t[0],
             bottom_strand_tension_n: f.sprocket_t[1],
             idler_strand_tension_n: f.idler_t,
-            idler_strand_dir: f.idler_u,
+            idler_strand_dir: f.idler_u.map(Into::into),
             top_run_horizontal_tension_n: f.h,
-            ground_run_tension_n: if sprocket_first {
+            ground_run_tension_n: if layout.sprocket_first {
                 [f.ground_t[1], f.ground_t[0]]
             } else {
                 f.ground_t
             },
-            tensioner_dir: dir,
+            tensioner_dir: self.slide().into(),
             tensioner_extension_m: ext,
-            tensioner_force_n: spring,
-            idler_balance_force_n: needed(&f),
+            tensioner_force_n: self.spring(ext),
+            idler_balance_force_n: self.idler_hold(f),
             road_wheels: wheels
                 .iter()
                 .enumerate()
-                .map(|(i, v)| PartForce {
-                    part: TrackPart::RoadWheel(self.stations[i].index),
-                    force_n: *v,
-                    vertical_n: vertical(*v),
-                })
+                .map(|(i, v)| force(TrackPart::RoadWheel(setup.stations[i].index), *v))
                 .collect(),
             rollers: rollers
                 .iter()
                 .enumerate()
-                .map(|(i, v)| PartForce {
-                    part: TrackPart::Roller(i + 1),
-                    force_n: *v,
-                    vertical_n: vertical(*v),
-                })
+                .map(|(i, v)| force(TrackPart::Roller(i + 1), *v))
                 .collect(),
-            sprocket: PartForce {
-                part: TrackPart::Sprocket,
-                force_n: f.on[idx(Part::Sprocket)],
-                vertical_n: vertical(f.on[idx(Part::Sprocket)]),
-            },
-            sprocket_torque_nm: f.sprocket_torque,
-            idler: PartForce {
-                part: TrackPart::Idler,
-                force_n: f.on[id_i],
-                vertical_n: vertical(f.on[id_i]),
-            },
-            ground_run_length_m: ground_len,
-            ground_run_weight_n: w * ground_len,
-            supported_weight_n: w * (f.length - ground_len),
+            sprocket: force(TrackPart::Sprocket, on(Part::Sprocket)),
+            sprocket_torque_nm: f.parts.sprocket_torque,
+            idler: force(TrackPart::Idler, on(Part::Idler)),
+            ground_run_length_m: ground_length,
+            ground_run_weight_n: w * ground_length,
+            supported_weight_n: w * (f.length - ground_length),
             path_length_m: f.length,
             top_run_on_wheels: f
                 .top_on
                 .iter()
                 .filter_map(|p| match p {
-                    Part::RoadWheel(i) => Some(self.stations[*i].index),
+                    Part::RoadWheel(i) => Some(setup.stations[*i].index),
                     _ => None,
                 })
                 .collect(),
@@ -723,17 +959,34 @@ impl SideSetup<'_> {
                     _ => None,
                 })
                 .collect(),
-            unbalanced_horizontal_n: dot(total, along),
+            unbalanced_horizontal_n: total.dot(&plane.along),
         };
-        Ok(SideState {
+        SideState {
             wheel: wheels,
             roller: rollers,
-            sprocket: f.on[idx(Part::Sprocket)],
-            sprocket_torque: f.sprocket_torque,
-            idler: f.on[id_i],
-            idler_centre,
+            sprocket: on(Part::Sprocket),
+            sprocket_torque: f.parts.sprocket_torque,
+            idler: on(Part::Idler),
+            idler_centre: self.idler_centre(),
             report,
-        })
+        }
+    }
+}
+
+impl SideSetup<'_> {
+    /// The loop at `pose` with the road wheels at `betas` (the side's), the idler `ext` out, and
+    /// the given tensions (or, `None`, the one tension of the tensioner's balance).
+    fn state(
+        &self,
+        pose: &HullPose,
+        betas: &[f64],
+        ext: f64,
+        given: Option<StrandTensions>,
+    ) -> Result<SideState, StaticsError> {
+        let layout = Layout::new(self, betas, ext)?;
+        let side = SideLoop::new(self, layout, pose);
+        let (forces, w) = side.balance(ext, given)?;
+        Ok(side.state(&forces, w, ext, given.is_some()))
     }
 
     /// The tensioner extension that closes the loop at these arm angles, the top run hanging at
@@ -786,6 +1039,61 @@ struct Evaluation {
     cg: Vector3<f64>,
 }
 
+impl PoseResidual for Evaluation {
+    fn residual(&self) -> Vector3<f64> {
+        self.residual
+    }
+}
+
+/// The forces on the vehicle (world) with their points of action, the couples, and the weight
+/// with its moment for the centre of gravity.
+struct Balance {
+    forces: Vec<(Vector3<f64>, Vector3<f64>)>,
+    couples: Vector3<f64>,
+    weight: f64,
+    weight_moment: Vector3<f64>,
+}
+
+impl Balance {
+    /// The weight of mass `m` at world point `p`.
+    fn weigh(&mut self, m: f64, p: Vector3<f64>) {
+        self.forces.push((Vector3::new(0.0, 0.0, -m * G), p));
+        self.weight += m * G;
+        self.weight_moment += p * (m * G);
+    }
+
+    /// The relative residuals of the vertical force and of the moments about the centre of
+    /// gravity (roll over the hull's width, pitch over its length), and that centre.
+    fn residual(&self, v: &Vehicle) -> (Vector3<f64>, Vector3<f64>) {
+        let weight = self.weight;
+        let cg = self.weight_moment / weight;
+        let (mut fz, mut m) = (0.0, self.couples);
+        for (f, p) in &self.forces {
+            fz += f.z;
+            m += (p - cg).cross(f);
+        }
+        let residual = Vector3::new(
+            fz / weight,
+            m.x / (weight * v.hull.size_m.y),
+            m.y / (weight * v.hull.size_m.x),
+        );
+        (residual, cg)
+    }
+}
+
+/// The ground push under a wheel from its arm's virtual work in β with the strands' force
+/// `strand` (hull x, z) on the wheel:
+/// `T(β) + F_s·∂p_w/∂β + (Q_g − m_w·g)·∂z_w/∂β − m_a·g·∂z_a/∂β = 0`.
+fn ground_push(st: &Station, beta: f64, strand: Vector2<f64>, pose: &HullPose) -> f64 {
+    let slope = st.arm_direction_slope(beta);
+    let b = st.arm.length_m;
+    let dz_dbeta = b * (pose.rotation() * slope).z;
+    let torque = st.spring.torque_nm(beta);
+    let unsprung = G * (st.wheel.mass_kg + st.arm.mass_kg * st.arm.cg_from_pivot_m / b);
+    let work = b * (strand.x * slope.x + strand.y * slope.z);
+    unsprung - (torque + work) / dz_dbeta
+}
+
 impl Problem<'_> {
     fn given(&self, side: Side) -> Option<StrandTensions> {
         self.given.map(|g| match side {
@@ -803,80 +1111,93 @@ impl Problem<'_> {
             .collect()
     }
 
+    /// The side and the place in it of station `i`.
+    fn side_of(&self, i: usize) -> (usize, usize) {
+        self.sides
+            .iter()
+            .enumerate()
+            .find_map(|(k, s)| s.index.iter().position(|&x| x == i).map(|j| (k, j)))
+            .expect("every station is on a side")
+    }
+
+    /// Each side's tensioner extension that closes its loop at the arm angles `betas` (all
+    /// stations), the top run hanging at `h(k)` on side `k`.
+    fn close_loops(
+        &self,
+        betas: &[f64],
+        h: impl Fn(usize) -> f64,
+    ) -> Result<Vec<f64>, StaticsError> {
+        self.sides
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                let bs: Vec<f64> = s.index.iter().map(|&i| betas[i]).collect();
+                s.closure(&bs, h(k))
+            })
+            .collect()
+    }
+
+    /// The equations of the vehicle with its track at `pose`, the idlers at `ext`.
     fn evaluate(&self, pose: &HullPose, ext: &[f64]) -> Result<Evaluation, StaticsError> {
         let v = self.vehicle;
         let mut stations = self.on_track_loads(pose)?;
         let betas: Vec<f64> = stations.iter().map(|s| s.beta_rad).collect();
-        let rot = pose.rotation();
-        let world = |p: Vector3<f64>| pose.to_world(&p);
-        let plane = |f: V2| rot * Vector3::new(f[0], 0.0, f[1]);
-        // Forces (world) and where they act.
-        let mut forces: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::new();
-        let mut couples = Vector3::zeros();
-        let mut weight = 0.0;
-        let mut cg = Vector3::zeros();
-        let mut grav = |m: f64, p: Vector3<f64>, forces: &mut Vec<(Vector3<f64>, Vector3<f64>)>| {
-            let wp = world(p);
-            forces.push((Vector3::new(0.0, 0.0, -m * G), wp));
-            weight += m * G;
-            cg += wp * (m * G);
+        let mut balance = Balance {
+            forces: Vec::new(),
+            couples: Vector3::zeros(),
+            weight: 0.0,
+            weight_moment: Vector3::zeros(),
         };
-        grav(v.hull.mass_kg, v.hull.cg_m, &mut forces);
+        balance.weigh(v.hull.mass_kg, pose.to_world(&v.hull.cg_m));
         for (st, &b) in v.stations.iter().zip(&betas) {
-            grav(st.arm.mass_kg, st.arm_cg_m(b), &mut forces);
-            grav(st.wheel.mass_kg, st.wheel_centre_m(b), &mut forces);
+            balance.weigh(st.arm.mass_kg, pose.to_world(&st.arm_cg_m(b)));
+            balance.weigh(st.wheel.mass_kg, pose.to_world(&st.wheel_centre_m(b)));
         }
         let mut sides = Vec::new();
         for (k, s) in self.sides.iter().enumerate() {
             let bs: Vec<f64> = s.index.iter().map(|&i| betas[i]).collect();
             let state = s.state(pose, &bs, ext[k], self.given(s.side))?;
-            let t = s.track;
-            let at = |c: V2| Vector3::new(c[0], s.y, c[1]);
-            grav(
-                t.sprocket.mass_kg,
-                at([t.sprocket.x_m, t.sprocket.z_m]),
-                &mut forces,
-            );
-            grav(t.idler.mass_kg, at(state.idler_centre), &mut forces);
-            for r in &t.return_rollers {
-                grav(r.mass_kg, at([r.x_m, r.z_m]), &mut forces);
-            }
-            forces.push((
-                plane(state.sprocket),
-                world(at([t.sprocket.x_m, t.sprocket.z_m])),
-            ));
-            couples += rot * Vector3::new(0.0, state.sprocket_torque, 0.0);
-            forces.push((plane(state.idler), world(at(state.idler_centre))));
-            for (r, f) in t.return_rollers.iter().zip(&state.roller) {
-                forces.push((plane(*f), world(at([r.x_m, r.z_m]))));
-            }
+            running_gear_on_vehicle(s, &state, pose, &mut balance);
             sides.push(state);
         }
-        // Each wheel: the strands' force, and the ground push the arm's balance leaves.
-        let mut track_stations = Vec::with_capacity(v.stations.len());
-        for (i, (st, &beta)) in v.stations.iter().zip(&betas).enumerate() {
-            let (k, j) = self
-                .sides
-                .iter()
-                .enumerate()
-                .find_map(|(k, s)| s.index.iter().position(|&x| x == i).map(|j| (k, j)))
-                .expect("every station is on a side");
+        let track_stations =
+            self.wheels_on_track(pose, &betas, &mut sides, &mut stations, &mut balance);
+        let (residual, cg) = balance.residual(v);
+        Ok(Evaluation {
+            residual,
+            stations,
+            track_stations,
+            sides,
+            weight_n: balance.weight,
+            cg,
+        })
+    }
+
+    /// Each wheel: the strands' force, and the ground push the arm's balance leaves; the wheel's
+    /// load on the track into `stations` and the side's report.
+    fn wheels_on_track(
+        &self,
+        pose: &HullPose,
+        betas: &[f64],
+        sides: &mut [SideState],
+        stations: &mut [StationLoad],
+        balance: &mut Balance,
+    ) -> Vec<TrackStationLoad> {
+        let rot = pose.rotation();
+        let mut track_stations = Vec::with_capacity(stations.len());
+        for (i, (st, &beta)) in self.vehicle.stations.iter().zip(betas).enumerate() {
+            let (k, j) = self.side_of(i);
             let strand = sides[k].wheel[j];
-            let slope = st.arm_direction_slope(beta);
-            let b = st.arm.length_m;
-            let dz_dbeta = b * (rot * slope).z;
-            let torque = st.spring.torque_nm(beta);
-            let unsprung = G * (st.wheel.mass_kg + st.arm.mass_kg * st.arm.cg_from_pivot_m / b);
-            // T(β) + F_s·∂p_w/∂β + (Q_g − m_w·g)·∂z_w/∂β − m_a·g·∂z_a/∂β = 0.
-            let work = b * (strand[0] * slope.x + strand[1] * slope.z);
-            let push = unsprung - (torque + work) / dz_dbeta;
-            let strand_w = plane(strand);
+            let push = ground_push(st, beta, strand, pose);
+            let strand_w = rot * Vector3::new(strand.x, 0.0, strand.y);
             let load = push + strand_w.z;
-            let centre = world(st.wheel_centre_m(beta));
-            forces.push((strand_w + Vector3::new(0.0, 0.0, push), centre));
+            let centre = pose.to_world(&st.wheel_centre_m(beta));
+            balance
+                .forces
+                .push((strand_w + Vector3::new(0.0, 0.0, push), centre));
             // The ground push in the hull plane, for the whole force on the wheel.
             let push_h = rot.transpose() * Vector3::new(0.0, 0.0, push);
-            let whole = [strand[0] + push_h.x, strand[1] + push_h.z];
+            let whole = [strand.x + push_h.x, strand.y + push_h.z];
             let part = &mut sides[k].report.road_wheels[j];
             part.force_n = whole;
             part.vertical_n = load;
@@ -885,114 +1206,56 @@ impl Problem<'_> {
                 index: st.index,
                 load_with_track_n: load,
                 ground_push_n: push,
-                strand_force_n: strand,
+                strand_force_n: strand.into(),
                 track_force_n: whole,
             });
             stations[i].load_n = load;
         }
-        let cg = cg / weight;
-        let (mut fz, mut m) = (0.0, couples);
-        for (f, p) in &forces {
-            fz += f.z;
-            m += (p - cg).cross(f);
-        }
-        Ok(Evaluation {
-            residual: Vector3::new(
-                fz / weight,
-                m.x / (weight * v.hull.size_m.y),
-                m.y / (weight * v.hull.size_m.x),
-            ),
-            stations,
-            track_stations,
-            sides,
-            weight_n: weight,
-            cg,
-        })
-    }
-
-    /// Newton on the pose (clearance, pitch, roll) at fixed tensioner extensions.
-    fn newton(
-        &self,
-        mut x: Vector3<f64>,
-        ext: &[f64],
-    ) -> Result<(Vector3<f64>, Evaluation, usize), StaticsError> {
-        let mut eval = self.evaluate(&pose_of(&x), ext)?;
-        let steps = [1e-6, 1e-7, 1e-7];
-        let mut iterations = 0;
-        while eval.residual.amax() > TOLERANCE {
-            if iterations == MAX_ITERATIONS {
-                return Err(StaticsError::Diverged {
-                    iterations,
-                    residual: eval.residual.amax(),
-                });
-            }
-            iterations += 1;
-            let mut jac = Matrix3::zeros();
-            for k in 0..3 {
-                let (mut xp, mut xm) = (x, x);
-                xp[k] += steps[k];
-                xm[k] -= steps[k];
-                let rp = self.evaluate(&pose_of(&xp), ext)?.residual;
-                let rm = self.evaluate(&pose_of(&xm), ext)?.residual;
-                jac.set_column(k, &((rp - rm) / (2.0 * steps[k])));
-            }
-            let dx = jac.lu().solve(&(-eval.residual)).ok_or_else(|| {
-                StaticsError::NoEquilibrium(
-                    "the equilibrium equations with the track are singular".into(),
-                )
-            })?;
-            let norm0 = eval.residual.norm();
-            let mut alpha = 1.0;
-            loop {
-                let trial = x + alpha * dx;
-                if let Ok(e) = self.evaluate(&pose_of(&trial), ext)
-                    && e.residual.norm() < (1.0 - 1e-4 * alpha) * norm0
-                {
-                    x = trial;
-                    eval = e;
-                    break;
-                }
-                alpha *= 0.5;
-                if alpha < 1e-8 {
-                    if norm0 < 1e3 * TOLERANCE {
-                        return Ok((x, eval, iterations));
-                    }
-                    return Err(StaticsError::Diverged {
-                        iterations,
-                        residual: eval.residual.amax(),
-                    });
-                }
-            }
-        }
-        Ok((x, eval, iterations))
+        track_stations
     }
 }
 
-fn pose_of(x: &Vector3<f64>) -> HullPose {
-    HullPose {
-        clearance_m: x[0],
-        pitch_rad: x[1],
-        roll_rad: x[2],
+/// A side's sprocket, idler and rollers on the vehicle: their weights, and the track's forces on
+/// them and its couple on the braked sprocket.
+fn running_gear_on_vehicle(
+    s: &SideSetup,
+    state: &SideState,
+    pose: &HullPose,
+    balance: &mut Balance,
+) {
+    let t = s.track;
+    let rot = pose.rotation();
+    let at = |c: Vector2<f64>| pose.to_world(&Vector3::new(c.x, s.y, c.y));
+    let plane = |f: Vector2<f64>| rot * Vector3::new(f.x, 0.0, f.y);
+    let sprocket = Vector2::new(t.sprocket.x_m, t.sprocket.z_m);
+    let roller = |r: &tracksim_scene::TrackWheel| Vector2::new(r.x_m, r.z_m);
+    balance.weigh(t.sprocket.mass_kg, at(sprocket));
+    balance.weigh(t.idler.mass_kg, at(state.idler_centre));
+    for r in &t.return_rollers {
+        balance.weigh(r.mass_kg, at(roller(r)));
+    }
+    balance.forces.push((plane(state.sprocket), at(sprocket)));
+    balance.couples += rot * Vector3::new(0.0, state.sprocket_torque, 0.0);
+    balance
+        .forces
+        .push((plane(state.idler), at(state.idler_centre)));
+    for (r, f) in t.return_rollers.iter().zip(&state.roller) {
+        balance.forces.push((plane(*f), at(roller(r))));
     }
 }
 
 /// Convergence of the pose: every relative residual below this (the loop's inner solves are
 /// converged to ~1e-14, so the bare statics' 1e-13 is not always reachable).
 const TOLERANCE: f64 = 1e-12;
-const MAX_ITERATIONS: usize = 60;
 /// Convergence of the tensioner extension between closures, m.
 const CLOSURE_TOLERANCE_M: f64 = 1e-9;
 const MAX_CLOSURES: usize = 30;
 
-fn solve_impl(
+/// The two sides' fixed data, each with its stations.
+fn side_setups<'a>(
     vehicle: &Vehicle,
-    track: &Track,
-    given: Option<PerSideStrandTensions>,
-) -> Result<TrackEquilibrium, StaticsError> {
-    let mut on_track = vehicle.stations.clone();
-    for st in &mut on_track {
-        st.wheel.radius_m += track.thickness_m();
-    }
+    track: &'a Track,
+) -> Result<Vec<SideSetup<'a>>, StaticsError> {
     let sides: Vec<SideSetup> = [
         (Side::Left, track.centre_y_m),
         (Side::Right, -track.centre_y_m),
@@ -1016,28 +1279,21 @@ fn solve_impl(
             "the statics with the track need road wheels on both sides".into(),
         ));
     }
-    let problem = Problem {
-        vehicle,
-        on_track,
-        sides,
-        given,
-    };
-    // Start: the bare statics of the vehicle standing on its track with the running gear on the
-    // hull; the loop closed there with the tensioner's half preload as the top run's tension.
-    let start = crate::solve(&augmented(vehicle, track))?;
-    let mut x = Vector3::new(
+    Ok(sides)
+}
+
+/// The start: the bare statics of the vehicle standing on its track with the running gear on the
+/// hull; the loop closed there with the given top tension or the tensioner's half preload as the
+/// top run's tension. Returns the pose and the tensioner extensions.
+fn start(problem: &Problem, track: &Track) -> Result<(Vector3<f64>, Vec<f64>), StaticsError> {
+    let start = crate::solve(&augmented(problem.vehicle, track))?;
+    let x = Vector3::new(
         start.pose.clearance_m,
         start.pose.pitch_rad,
         start.pose.roll_rad,
     );
-    let h0 = |s: Side| match (given, track.tensioner.kind) {
-        (Some(g), _) => {
-            let t = match s {
-                Side::Left => g.left,
-                Side::Right => g.right,
-            };
-            t.top_n
-        }
+    let h0 = |s: Side| match (problem.given(s), track.tensioner.kind) {
+        (Some(g), _) => g.top_n,
         (None, TensionerKind::Spring { preload_n, .. }) => 0.5 * preload_n,
         (None, TensionerKind::Fixed) => 0.0,
     };
@@ -1046,32 +1302,70 @@ fn solve_impl(
         .iter()
         .map(|s| s.beta_rad)
         .collect();
-    let mut ext: Vec<f64> = problem
-        .sides
-        .iter()
-        .map(|s| {
-            let bs: Vec<f64> = s.index.iter().map(|&i| betas[i]).collect();
-            s.closure(&bs, h0(s.side))
+    let ext = problem.close_loops(&betas, |k| h0(problem.sides[k].side))?;
+    Ok((x, ext))
+}
+
+/// The next tensioner extensions: a secant on each side's closure residual `r = closure(x) − x`
+/// (the plain iteration contracts by only ~0.5–0.8 a pass), kept within ten plain steps and the
+/// slide's travel. `prev` holds the previous pass's extensions and residuals.
+fn next_extensions(
+    ext: &[f64],
+    new_ext: &[f64],
+    prev: &Option<(Vec<f64>, Vec<f64>)>,
+    travel: f64,
+) -> Vec<f64> {
+    let half = 0.5 * travel;
+    (0..ext.len())
+        .map(|k| {
+            let r = new_ext[k] - ext[k];
+            let step = match prev {
+                Some((e0, r0)) if (r - r0[k]).abs() > 1e-15 => {
+                    let s: f64 = -r * (ext[k] - e0[k]) / (r - r0[k]);
+                    s.clamp(-10.0 * r.abs(), 10.0 * r.abs())
+                }
+                _ => r,
+            };
+            (ext[k] + step).clamp(-half, half)
         })
-        .collect::<Result<_, _>>()?;
+        .collect()
+}
+
+/// The pose and the loops' closure to a fixed point: Newton on the pose at fixed tensioner
+/// extensions, then each loop closed again at the new arm angles and top-run tension.
+fn solve_impl(
+    vehicle: &Vehicle,
+    track: &Track,
+    given: Option<PerSideStrandTensions>,
+) -> Result<TrackEquilibrium, StaticsError> {
+    let mut on_track = vehicle.stations.clone();
+    for st in &mut on_track {
+        st.wheel.radius_m += track.thickness_m();
+    }
+    let problem = Problem {
+        vehicle,
+        on_track,
+        sides: side_setups(vehicle, track)?,
+        given,
+    };
+    let (mut x, mut ext) = start(&problem, track)?;
     let mut closures = 0;
     let mut iterations = 0;
     let mut prev: Option<(Vec<f64>, Vec<f64>)> = None;
     loop {
-        let (xn, eval, its) = problem.newton(x, &ext)?;
+        let (xn, eval, its) = newton(
+            x,
+            TOLERANCE,
+            "the equilibrium equations with the track are singular",
+            |pose| problem.evaluate(pose, &ext),
+        )?;
         x = xn;
         iterations += its;
         closures += 1;
         let betas: Vec<f64> = eval.stations.iter().map(|s| s.beta_rad).collect();
-        let new_ext: Vec<f64> = problem
-            .sides
-            .iter()
-            .zip(&eval.sides)
-            .map(|(s, st)| {
-                let bs: Vec<f64> = s.index.iter().map(|&i| betas[i]).collect();
-                s.closure(&bs, st.report.top_run_horizontal_tension_n)
-            })
-            .collect::<Result<_, _>>()?;
+        let new_ext = problem.close_loops(&betas, |k| {
+            eval.sides[k].report.top_run_horizontal_tension_n
+        })?;
         let change = new_ext
             .iter()
             .zip(&ext)
@@ -1085,22 +1379,7 @@ fn solve_impl(
             }
             return finish(&problem, x, eval, iterations, closures);
         }
-        // Secant on each side's closure residual `r = closure(x) − x` (the plain iteration
-        // contracts by only ~0.5–0.8 a pass), kept within ten plain steps.
-        let half = 0.5 * track.tensioner.travel_m;
-        let next: Vec<f64> = (0..ext.len())
-            .map(|k| {
-                let r = new_ext[k] - ext[k];
-                let step = match prev {
-                    Some((ref e0, ref r0)) if (r - r0[k]).abs() > 1e-15 => {
-                        let s: f64 = -r * (ext[k] - e0[k]) / (r - r0[k]);
-                        s.clamp(-10.0 * r.abs(), 10.0 * r.abs())
-                    }
-                    _ => r,
-                };
-                (ext[k] + step).clamp(-half, half)
-            })
-            .collect();
+        let next = next_extensions(&ext, &new_ext, &prev, track.tensioner.travel_m);
         prev = Some((
             ext.clone(),
             new_ext.iter().zip(&ext).map(|(a, b)| a - b).collect(),
@@ -1109,6 +1388,8 @@ fn solve_impl(
     }
 }
 
+/// The equilibrium with the track from the converged pose and closure, once every wheel pushes on
+/// the ground and every station passes the bare statics' checks.
 fn finish(
     problem: &Problem,
     x: Vector3<f64>,
