@@ -107,8 +107,8 @@ impl Simulation {
             tracks = sides;
             bodies.extend(records);
         }
-        let pad = choose_pad(scene, &tracks)?;
         terrain.soil = attach_soil(&mut world, scene, &terrain, &stations, &tracks)?;
+        let pad = choose_pad(scene, &tracks, terrain.pad_source())?;
         let mut sim = Simulation {
             world,
             hull,
@@ -128,7 +128,6 @@ impl Simulation {
             weight_n: G * weight_kg,
             terrain,
         };
-        sim.set_pad_ground_source(sim.terrain.pad_source());
         // The drag aids' rates depend on the soil just attached.
         sim.apply_drag_aids();
         sim.read_arms();
@@ -634,7 +633,11 @@ fn build_stations(
 }
 
 /// The instrumented pad of the scene, when it has one and the track is simulated.
-fn choose_pad(scene: &Scene, tracks: &[TrackSide]) -> Result<Option<PadChoice>, SimError> {
+fn choose_pad(
+    scene: &Scene,
+    tracks: &[TrackSide],
+    source: Box<dyn PadGroundSource>,
+) -> Result<Option<PadChoice>, SimError> {
     let Some(p) = scene.track.as_ref().and_then(|t| t.instrumented_pad) else {
         return Ok(None);
     };
@@ -645,7 +648,7 @@ fn choose_pad(scene: &Scene, tracks: &[TrackSide]) -> Result<Option<PadChoice>, 
     Ok(Some(PadChoice {
         track,
         shoe: p.shoe as usize - 1,
-        source: Box::new(crate::terrain::RigidGround),
+        source,
     }))
 }
 

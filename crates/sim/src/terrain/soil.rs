@@ -269,11 +269,7 @@ impl SoilContact {
 
     /// The stiffest body's `ω = √(K_e·A/m)` on the stiffest soil, and `ω·dt`.
     pub fn stability(&self, dt: f64) -> Option<SoilStability> {
-        let ke = self
-            .grids
-            .iter()
-            .map(|g| g.soil().unloading_stiffness_pa_per_m)
-            .fold(0.0, f64::max);
+        let ke = self.max_unloading_stiffness_pa_per_m();
         self.bodies
             .iter()
             .map(|b| {
@@ -433,11 +429,7 @@ impl SoilContact {
         time_s: f64,
         track_damping_per_s: (f64, f64),
     ) -> Result<(), SimError> {
-        let ke = self
-            .grids
-            .iter()
-            .map(|g| g.soil().unloading_stiffness_pa_per_m)
-            .fold(0.0, f64::max);
+        let ke = self.max_unloading_stiffness_pa_per_m();
         self.read_bodies(world);
         let forces = self.step_grids(dt, shear);
         for (k, b) in self.bodies.iter().enumerate() {

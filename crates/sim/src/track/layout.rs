@@ -3,7 +3,7 @@
 //! pins in turn), so that every pin starts exactly together.
 
 use tracksim_scene::wrap;
-use tracksim_scene::{Station, Track};
+use tracksim_scene::{Side, Station, Track, Vehicle};
 
 use crate::SimError;
 
@@ -89,4 +89,14 @@ fn wrap_uncached(
         points,
         extension_m: closure.extension_m,
     })
+}
+
+/// The stations of `side`, from the front, with their arm angles (`betas` in the scene's order).
+pub(crate) fn side_stations(v: &Vehicle, betas: &[f64], side: Side) -> (Vec<Station>, Vec<f64>) {
+    v.stations
+        .iter()
+        .zip(betas)
+        .filter(|(st, _)| st.side == side)
+        .map(|(st, b)| (st.clone(), *b))
+        .unzip()
 }

@@ -58,14 +58,7 @@ pub(crate) fn build(
     let mut layouts = layout::LayoutCache::default();
     let mut sides = Vec::with_capacity(2);
     for side in [Side::Left, Side::Right] {
-        let idx: Vec<usize> = (0..at.vehicle.stations.len())
-            .filter(|&i| at.vehicle.stations[i].side == side)
-            .collect();
-        let sts: Vec<Station> = idx
-            .iter()
-            .map(|&i| at.vehicle.stations[i].clone())
-            .collect();
-        let bs: Vec<f64> = idx.iter().map(|&i| at.betas[i]).collect();
+        let (sts, bs) = layout::side_stations(at.vehicle, at.betas, side);
         let y = match side {
             Side::Left => at.track.centre_y_m,
             Side::Right => -at.track.centre_y_m,

@@ -51,11 +51,7 @@ pub(crate) fn offground_masses(
     let mut out = Vec::new();
     let mut layouts = layout::LayoutCache::default();
     for (side, y) in [(Side::Left, t.centre_y_m), (Side::Right, -t.centre_y_m)] {
-        let idx: Vec<usize> = (0..v.stations.len())
-            .filter(|&i| v.stations[i].side == side)
-            .collect();
-        let sts: Vec<_> = idx.iter().map(|&i| v.stations[i].clone()).collect();
-        let bs: Vec<f64> = idx.iter().map(|&i| betas[i]).collect();
+        let (sts, bs) = layout::side_stations(v, betas, side);
         let lay = layout::wrap_side(&mut layouts, t, &sts, &bs, side.name())?;
         for j in 0..2 * t.shoes_per_side as usize {
             let (c, _) = lay.body(j);
