@@ -66,6 +66,39 @@ fn main() {
         .map(|s| format!("{:.0}", s.load_n))
         .collect();
     println!("loads {}", loads.join(" "));
+    if let Some(v) = &r.verification {
+        println!(
+            "verified {} over {:.2} s ({} steps, {:.3} s wall): loads {:.3} % ({}), tensions {:.3} %, hull {:.3} mm, shoes {:.3} mm, pins {:.3} mm",
+            v.passed,
+            v.hold_s,
+            v.steps,
+            v.wall_s,
+            100.0 * v.load_change_rel,
+            v.load_change_station,
+            100.0 * v.tension_change_rel.unwrap_or(0.0),
+            1e3 * v.hull_drift_m,
+            1e3 * v.max_shoe_drift_m.unwrap_or(0.0),
+            1e3 * v.max_pin_gap_m.unwrap_or(0.0)
+        );
+    }
+    for k in 0..env("VREPEAT").unwrap_or(0.0) as usize {
+        let v = sim
+            .verify(env("VHOLD").unwrap_or(1.0), |_, _, _| true)
+            .unwrap_or_else(|e| panic!("{e}"));
+        println!(
+            "again {k}: loads {:.3} % ({}), tensions {:.3} %, hull {:.3} mm, shoes {:.3} mm, pins {:.3} mm, track {:.1e} m/s",
+            100.0 * v.load_change_rel,
+            v.load_change_station,
+            100.0 * v.tension_change_rel.unwrap_or(0.0),
+            1e3 * v.hull_drift_m,
+            1e3 * v.max_shoe_drift_m.unwrap_or(0.0),
+            1e3 * v.max_pin_gap_m.unwrap_or(0.0),
+            sim.max_track_speed_mps()
+        );
+    }
+    for why in &r.not_settled_because {
+        println!("not settled: {why}");
+    }
     if let Some(soil) = &r.soil {
         println!(
             "soil {}: mean sinkage {:.1} mm, uniform track {:.1} mm, deepest {:.1} mm",

@@ -41,6 +41,7 @@ mod start;
 mod station;
 mod terrain;
 mod track;
+mod verify;
 mod world;
 
 pub use bodies::{BodyKind, BodyShape, BodyView, PerSide};
@@ -62,6 +63,7 @@ pub use terrain::{
     SOIL_MAX_SINKAGE_M, SoilBodyState, SoilContact, SoilGround, SoilReport, SoilStability,
 };
 pub use track::{PadReading, TrackReport, TrackRun, TrackSideReport, WheelOnShoe};
+pub use verify::{VERIFY_HOLD_S, VERIFY_HULL_DRIFT_TOL_M, VERIFY_LOAD_TOL_REL, VerificationReport};
 pub use world::{Sensors, Simulation};
 
 /// The rapier crate this simulation is built on (for callers that read [`Simulation::world`]).

@@ -10,6 +10,10 @@ pub struct SimOptions {
     pub threads: Option<u32>,
     /// Damping that only speeds up settling.
     pub aids: SettlingAids,
+    /// Report the state where the settle criteria first hold, under the settle's own settings,
+    /// without the verification at the physical settings ([`crate::Simulation::verify`]): for
+    /// studies of the settle itself. Default false.
+    pub skip_verification: bool,
 }
 
 /// Damping added to reach rest sooner. All of it is proportional to a velocity, so it vanishes at

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use tracksim_scene::InitialPose;
 
+use crate::verify::VERIFY_HOLD_S;
 use crate::{SimError, Simulation};
 
 /// The spring-law error (applied elastic torque against the unit's law at the measured angle)
@@ -75,15 +76,18 @@ pub struct Diagnostics {
 /// Result of [`Simulation::settle`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SettleReport {
-    /// Whether every settle criterion held before `settle.max_time_s`.
+    /// Whether every settle criterion held before `settle.max_time_s` and the verification
+    /// after it passed.
     pub settled: bool,
+    /// Why not, in words (the criteria that failed, and where): empty when settled.
+    pub not_settled_because: Vec<String>,
     /// `drop` or `statics`.
     pub initial_pose: &'static str,
-    /// Simulated time taken, s.
+    /// Simulated time taken to meet the settle criteria, s (the verification's hold comes after).
     pub settle_sim_s: f64,
-    /// Steps taken.
+    /// Steps taken to meet them.
     pub steps: u64,
-    /// Wall time, s.
+    /// Wall time of the settle and its verification, s.
     pub wall_s: f64,
     /// Step, s.
     pub dt_s: f64,
@@ -107,6 +111,10 @@ pub struct SettleReport {
     pub track: Option<crate::TrackReport>,
     /// The soil's results, when the terrain has soil patches.
     pub soil: Option<crate::SoilReport>,
+    /// What moved while the settled vehicle was verified at its physical settings (`None` when
+    /// it did not settle, or with [`crate::SimOptions::skip_verification`]). Every reading above
+    /// is taken after it.
+    pub verification: Option<crate::VerificationReport>,
 }
 
 /// Result of [`Simulation::hold`].
@@ -132,6 +140,11 @@ pub struct HoldReport {
     pub max_load_change_rel: f64,
     /// Largest displacement of a track shoe, m (`None` without a track).
     pub max_shoe_displacement_m: Option<f64>,
+}
+
+/// `value < limit`, false for a NaN: a criterion that cannot be evaluated does not hold.
+fn below(value: f64, limit: f64) -> bool {
+    value < limit
 }
 
 /// Loads and hull speeds over the last `len` steps.
@@ -228,7 +241,7 @@ impl Simulation {
     /// it) and returns whether to go on: `false` stops the run with [`SimError::Interrupted`].
     pub fn settle_observed(
         &mut self,
-        observer: impl FnMut(&Simulation, f64, f64) -> bool,
+        mut observer: impl FnMut(&Simulation, f64, f64) -> bool,
     ) -> Result<SettleReport, SimError> {
         // With a track the shoes stand on the ground: they keep the ground's friction (without it the
         // loop slides about on the ground and never comes to rest).
@@ -237,25 +250,52 @@ impl Simulation {
         if release {
             self.set_ground_friction(0.0);
         }
-        let result = self.settle_inner(observer);
+        let (t_start, steps_start) = (self.time_s, self.steps);
+        let wall = Instant::now();
+        let result = self.settle_inner(&mut observer);
         if release {
             self.set_ground_friction(friction);
         }
-        result
+        let (settled_aided, window) = result?;
+        let (settle_sim_s, settle_steps) = (self.time_s - t_start, self.steps - steps_start);
+        let mut because = if settled_aided {
+            Vec::new()
+        } else {
+            self.unsettled_criteria(&window)
+        };
+        let verification = if settled_aided && !self.skip_verification {
+            let t0 = self.time_s - t_start;
+            let max_time_s = self.scene.settle.max_time_s;
+            let v = self.verify(VERIFY_HOLD_S, |sim, t, _| {
+                observer(sim, t0 + t, ((t0 + t) / max_time_s).min(1.0))
+            })?;
+            because.extend(v.moved.iter().map(|m| format!("verification: {m}")));
+            Some(v)
+        } else {
+            None
+        };
+        Ok(self.settle_report(
+            because,
+            &window,
+            settle_sim_s,
+            settle_steps,
+            wall.elapsed().as_secs_f64(),
+            verification,
+        ))
     }
 
+    /// Step until every settle criterion holds or `max_time_s` has passed: whether they held,
+    /// and the window of the last steps.
     fn settle_inner(
         &mut self,
-        mut observer: impl FnMut(&Simulation, f64, f64) -> bool,
-    ) -> Result<SettleReport, SimError> {
+        observer: &mut impl FnMut(&Simulation, f64, f64) -> bool,
+    ) -> Result<(bool, Window), SimError> {
         let cfg = self.scene.settle;
         let dt = self.dt_s();
         let window_steps = ((cfg.load_window_s / dt).ceil() as usize).max(2);
         let max_steps = (cfg.max_time_s / dt).ceil() as u64;
-        let (t_start, steps_start) = (self.time_s, self.steps);
-        let wall = Instant::now();
+        let t_start = self.time_s;
         let mut window = Window::new(window_steps);
-        let mut settled = false;
         for _ in 0..max_steps {
             self.step()?;
             let hull = self.hull_state();
@@ -271,32 +311,115 @@ impl Simulation {
                     time_s: self.time_s,
                 });
             }
-            if !window.full() {
-                continue;
-            }
-            let (v, w) = window.max_speeds();
-            if v < cfg.hull_speed_tol_mps
-                && w < cfg.hull_angular_speed_tol_rad_s
-                && window.drift() < cfg.load_steady_tol_rel
-                && self.spring_law_error_rel() < SPRING_LAW_TOL_REL
-                && self.track_settled(&window)
-            {
-                settled = true;
-                break;
+            if window.full() && self.unsettled_criteria(&window).is_empty() {
+                return Ok((true, window));
             }
         }
-        let wall_s = wall.elapsed().as_secs_f64();
+        Ok((false, window))
+    }
+
+    /// The settle criteria that do not hold now, in words (empty when settled): the hull's speeds
+    /// and the loads over the window, the spring law, and with a track the pins, the contacts,
+    /// the ground reaction and the track bodies' speed.
+    fn unsettled_criteria(&self, window: &Window) -> Vec<String> {
+        let cfg = self.scene.settle;
+        let mut out = Vec::new();
+        if !window.full() {
+            out.push("the run ended before one load window".to_string());
+            return out;
+        }
+        let (v, w) = window.max_speeds();
+        if !below(v, cfg.hull_speed_tol_mps) {
+            out.push(format!(
+                "hull speed {v:.2e} m/s (settle.hull_speed_tol_mps = {:.1e})",
+                cfg.hull_speed_tol_mps
+            ));
+        }
+        if !below(w, cfg.hull_angular_speed_tol_rad_s) {
+            out.push(format!(
+                "hull angular speed {w:.2e} rad/s (settle.hull_angular_speed_tol_rad_s = {:.1e})",
+                cfg.hull_angular_speed_tol_rad_s
+            ));
+        }
+        let drift = window.drift();
+        if !below(drift, cfg.load_steady_tol_rel) {
+            out.push(format!(
+                "wheel loads vary {drift:.2e} over the window (settle.load_steady_tol_rel = {:.1e})",
+                cfg.load_steady_tol_rel
+            ));
+        }
+        let law = self.spring_law_error_rel();
+        if !below(law, SPRING_LAW_TOL_REL) {
+            out.push(format!(
+                "spring-law error {law:.2e} (limit {SPRING_LAW_TOL_REL:.0e})"
+            ));
+        }
+        if self.has_track() {
+            out.extend(self.track_unsettled(window));
+        }
+        out
+    }
+
+    /// The track's own settle criteria that do not hold: pins together, no deep contact, ground
+    /// reaction equal to the weight, shoes at rest over the window.
+    fn track_unsettled(&self, window: &Window) -> Vec<String> {
+        let mut out = Vec::new();
+        let speed = window.max_track_speed();
+        if !below(speed, TRACK_SPEED_TOL_MPS) {
+            out.push(format!(
+                "a track body moves at {speed:.3} m/s (limit {TRACK_SPEED_TOL_MPS} m/s)"
+            ));
+        }
+        let gap = self.max_pin_gap_m().unwrap_or(0.0);
+        if !below(gap, TRACK_PIN_GAP_TOL_M) {
+            out.push(format!(
+                "pins {:.2} mm apart at {} (limit {:.1} mm)",
+                gap * 1e3,
+                self.widest_pin().unwrap_or_default(),
+                TRACK_PIN_GAP_TOL_M * 1e3
+            ));
+        }
+        let reaction = self.ground_reaction_n() / self.weight_n() - 1.0;
+        if !below(reaction.abs(), TRACK_REACTION_TOL_REL) {
+            out.push(format!(
+                "ground reaction {:+.2} % off the weight (limit {:.1} %)",
+                reaction * 100.0,
+                TRACK_REACTION_TOL_REL * 100.0
+            ));
+        }
+        let pen = self.max_penetration_m();
+        if !below(pen, TRACK_PENETRATION_TOL_M) {
+            out.push(format!(
+                "a contact {:.2} mm deep (limit {:.1} mm)",
+                pen * 1e3,
+                TRACK_PENETRATION_TOL_M * 1e3
+            ));
+        }
+        out
+    }
+
+    /// The settle report of the present state.
+    fn settle_report(
+        &self,
+        not_settled_because: Vec<String>,
+        window: &Window,
+        settle_sim_s: f64,
+        steps: u64,
+        wall_s: f64,
+        verification: Option<crate::VerificationReport>,
+    ) -> SettleReport {
         let hull = self.hull_state();
-        Ok(SettleReport {
-            settled,
+        SettleReport {
+            settled: not_settled_because.is_empty(),
+            not_settled_because,
             initial_pose: match self.initial_pose() {
                 InitialPose::Drop => "drop",
                 InitialPose::Statics => "statics",
             },
-            settle_sim_s: self.time_s - t_start,
-            steps: self.steps - steps_start,
+            settle_sim_s,
+            steps,
             wall_s,
-            dt_s: dt,
+            dt_s: self.dt_s(),
             bodies: self.body_count(),
             joints: self.joint_count(),
             threads: self.threads(),
@@ -331,19 +454,8 @@ impl Simulation {
             },
             track: self.track_report(),
             soil: self.soil_report(),
-        })
-    }
-
-    /// The track's own settle criteria (true without a track): pins together, no deep contact,
-    /// ground reaction equal to the weight, shoes at rest over the window.
-    fn track_settled(&self, window: &Window) -> bool {
-        if !self.has_track() {
-            return true;
+            verification,
         }
-        window.max_track_speed() < TRACK_SPEED_TOL_MPS
-            && self.max_pin_gap_m().unwrap_or(0.0) < TRACK_PIN_GAP_TOL_M
-            && (self.ground_reaction_n() / self.weight_n() - 1.0).abs() < TRACK_REACTION_TOL_REL
-            && self.max_penetration_m() < TRACK_PENETRATION_TOL_M
     }
 
     /// Keep simulating `duration_s` more seconds as things stand (the parked-vehicle check: nothing

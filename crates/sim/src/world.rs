@@ -55,6 +55,8 @@ pub struct Simulation {
     aids: SettlingAids,
     /// Whether the aids that drag on absolute velocities act ([`Simulation::set_drag_aids`]).
     pub(crate) drag_aids_on: bool,
+    /// [`SimOptions::skip_verification`].
+    pub(crate) skip_verification: bool,
     pub(crate) scene: Scene,
     statics: Option<Equilibrium>,
     track_statics: Option<Equilibrium>,
@@ -119,6 +121,7 @@ impl Simulation {
             plan,
             aids,
             drag_aids_on: true,
+            skip_verification: options.skip_verification,
             scene: scene.clone(),
             statics: start.statics.ok(),
             track_statics: scene.track.as_ref().and(start.start_statics.ok()),
@@ -460,6 +463,27 @@ impl Simulation {
                 .map(|t| sensors::max_pin_gap(&self.world, t))
                 .fold(0.0, f64::max),
         )
+    }
+
+    /// Where the pins stand widest apart, in words (`left pin 37, shoe 19 to its connector`;
+    /// `None` without a track).
+    pub fn widest_pin(&self) -> Option<String> {
+        self.tracks
+            .iter()
+            .filter_map(|t| {
+                let n = t.track.shoes_per_side as usize;
+                sensors::widest_pin(&self.world, t).map(|w| (t.side, n, w))
+            })
+            .max_by(|a, b| a.2.1.total_cmp(&b.2.1))
+            .map(|(side, n, (pin, _)): (Side, usize, (usize, f64))| {
+                let shoe = pin / 2 + 1;
+                let what = if pin % 2 == 0 {
+                    format!("shoe {shoe} to its connector")
+                } else {
+                    format!("connector {shoe} to shoe {}", shoe % n + 1)
+                };
+                format!("{} pin {pin}, {what}", side.name())
+            })
     }
 
     /// Deepest contact penetration in the world, m.

@@ -132,6 +132,12 @@ pub(crate) fn shoe_ground_forces_n<'a>(
 
 /// Largest pin separation of a side, m.
 pub(crate) fn max_pin_gap(world: &PhysicsWorld, side: &TrackSide) -> f64 {
+    widest_pin(world, side).map_or(0.0, |(_, gap)| gap)
+}
+
+/// The pin of a side whose two pin points stand farthest apart: its index along the loop and
+/// the separation, m.
+pub(crate) fn widest_pin(world: &PhysicsWorld, side: &TrackSide) -> Option<(usize, f64)> {
     side.pins
         .iter()
         .map(|p| {
@@ -139,7 +145,11 @@ pub(crate) fn max_pin_gap(world: &PhysicsWorld, side: &TrackSide) -> f64 {
             let b = world.bodies[p.body2].position().transform_point(p.anchor2);
             (a - b).length()
         })
-        .fold(0.0, f64::max)
+        .enumerate()
+        .fold(None, |best, (k, gap)| match best {
+            Some((_, g)) if g >= gap => best,
+            _ => Some((k, gap)),
+        })
 }
 
 /// Deepest penetration over every active contact of the world, m (the separation of the two
