@@ -20,6 +20,7 @@
 use std::f64::consts::{FRAC_PI_2, TAU};
 
 use nalgebra::{Vector2, Vector3};
+use serde::Serialize;
 use tracksim_scene::wrap::{self, Circle, Part};
 use tracksim_scene::{Side, Station, TensionerKind, Track, Vehicle};
 use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
@@ -29,7 +30,7 @@ use crate::pose::HullPose;
 use crate::{Equilibrium, Residual, StaticsError, StationLoad, station_load};
 
 /// The tensions of one side's two strands where they leave the sprocket, N.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct StrandTensions {
     /// The strand to the top run (and, round the free idler, on down to the ground run).
     pub top_n: f64,
@@ -38,7 +39,7 @@ pub struct StrandTensions {
 }
 
 /// Strand tensions of both sides.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct PerSideStrandTensions {
     /// Left side.
     pub left: StrandTensions,
@@ -46,18 +47,22 @@ pub struct PerSideStrandTensions {
     pub right: StrandTensions,
 }
 
-/// Where a side's tensions come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Where a side's tensions come from (serialised `"idler_balance"`, `"given"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum TensionSource {
     /// One tension (`T − w·z` constant round the loop), from the idler's balance on its tensioner.
+    #[serde(rename = "idler_balance")]
     Tensioner,
     /// Given at the sprocket ([`solve_with_track_tensions`]); the idler's balance is then only
     /// reported.
     Given,
 }
 
-/// A part the track pushes on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A part the track pushes on (serialised `{"kind": "road_wheel", "index": 3}`, `{"kind":
+/// "sprocket"}`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind", content = "index")]
 pub enum TrackPart {
     /// Road wheel of the station with this index (1 at the front).
     RoadWheel(usize),
@@ -69,10 +74,11 @@ pub enum TrackPart {
     Idler,
 }
 
-/// The force of the track on one part.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The force of the track on one part (serialised with the part's `kind` and `index` flattened in).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct PartForce {
     /// Which part.
+    #[serde(flatten)]
     pub part: TrackPart,
     /// Hull (x, z) components, N.
     pub force_n: [f64; 2],
@@ -81,9 +87,10 @@ pub struct PartForce {
 }
 
 /// One station on the track.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TrackStationLoad {
-    /// Side.
+    /// Side (serialised `"left"`, `"right"`).
+    #[serde(serialize_with = "side_name")]
     pub side: Side,
     /// 1 at the front.
     pub index: usize,
@@ -100,9 +107,10 @@ pub struct TrackStationLoad {
 }
 
 /// One side's track at rest.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TrackSideStatics {
-    /// Side.
+    /// Side (serialised `"left"`, `"right"`).
+    #[serde(serialize_with = "side_name")]
     pub side: Side,
     /// Whether the tensions were solved (tensioner) or given.
     pub tension_source: TensionSource,
@@ -157,7 +165,13 @@ pub struct TrackSideStatics {
     pub unbalanced_horizontal_n: f64,
 }
 
-/// The vehicle at rest on its tracks.
+/// A side as `"left"` or `"right"` (the scene's `Side` has no serde).
+fn side_name<S: serde::Serializer>(side: &Side, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(side.name())
+}
+
+/// The vehicle at rest on its tracks (not `Serialize`: the bare statics' `Equilibrium` in it is
+/// not; its other fields are).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrackEquilibrium {
     /// Pose, arm angles and per-station loads (`load_n` = `load_with_track_n`; contact points on
