@@ -274,3 +274,248 @@ fn every_reference_scene_loads_and_solves() {
     }
     assert!(n >= 2);
 }
+
+// ---- `tracksim statics --json` with the track (issue 20, item 5) ----
+
+/// The tracks' statics through the command line: `track`, `load_with_track_n`, `--strand-tensions`.
+mod common;
+
+mod with_track {
+    use super::{G, PAPER, load, rel};
+    use crate::common::{json, tracksim};
+    use serde_json::Value;
+
+    const MIXED: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/mixed-5wheel-asymmetric.toml"
+    );
+
+    fn f(v: &Value) -> f64 {
+        v.as_f64().unwrap_or_else(|| panic!("a number: {v}"))
+    }
+
+    /// The per-station `load_with_track_n` of a `statics --json` object, in the vehicle's order.
+    fn loads_with_track(v: &Value) -> Vec<f64> {
+        v["stations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| f(&s["load_with_track_n"]))
+            .collect()
+    }
+
+    /// A strand-tension file in a fresh temporary folder (kept alive by the returned guard).
+    fn tension_file(text: &str) -> (tempfile::TempDir, String) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("strands.json");
+        std::fs::write(&path, text).unwrap();
+        (dir, path.display().to_string())
+    }
+
+    /// The paper scene with its track: a `track` object and every station's load with the track.
+    /// The weights from the scene file's numbers: the vehicle (hull, arms, wheels and both sides'
+    /// sprocket, idler and rollers) and the two loops (shoes × (shoe + connector) × g). The wheel
+    /// loads do not sum to vehicle + loops: the ground runs' weight rests on the ground directly,
+    /// and the strands pull the sprockets and idlers (and the top runs the rollers) down, which the
+    /// wheels carry on top of the vehicle. So: Σ wheel loads + Σ the track's vertical force on
+    /// sprockets, idlers and rollers = the vehicle's weight; Σ ground pushes through the shoes +
+    /// Σ ground runs' weight = vehicle + loops; `weight_n` = vehicle + loops.
+    #[test]
+    fn statics_json_on_a_tracked_scene_has_the_track_and_the_loads_with_it() {
+        let sc = load(PAPER);
+        let t = sc.track.as_ref().unwrap();
+        let v = json(&["statics", PAPER, "--json"]);
+        let tr = &v["track"];
+        assert_eq!(tr["tension_source"], "idler_balance", "{tr}");
+        assert!(tr.get("strand_tensions_file").is_none());
+
+        let loads = loads_with_track(&v);
+        assert_eq!(loads.len(), 14);
+        assert_eq!(tr["stations"].as_array().unwrap().len(), 14);
+        for (s, q) in tr["stations"].as_array().unwrap().iter().zip(&loads) {
+            assert_eq!(f(&s["load_with_track_n"]), *q);
+            assert!(*q > 0.0 && f(&s["ground_push_n"]) > 0.0);
+        }
+        // The bare load is still `load_n`, and the track's weight and tension add to every wheel.
+        for s in v["stations"].as_array().unwrap() {
+            assert!(f(&s["load_with_track_n"]) > f(&s["load_n"]), "{s}");
+        }
+
+        let unsprung: f64 = sc
+            .vehicle
+            .stations
+            .iter()
+            .map(|s| s.arm.mass_kg + s.wheel.mass_kg)
+            .sum();
+        let gear = t.sprocket.mass_kg
+            + t.idler.mass_kg
+            + t.return_rollers.iter().map(|r| r.mass_kg).sum::<f64>();
+        let w_vehicle = G * (sc.vehicle.hull.mass_kg + unsprung + 2.0 * gear);
+        let w_loops = G * 2.0 * t.shoes_per_side as f64 * (t.shoe_mass_kg + t.connector_mass_kg);
+
+        let mut parts = 0.0;
+        let mut runs = 0.0;
+        for side in ["left", "right"] {
+            let s = &tr[side];
+            assert_eq!(s["side"], side);
+            assert_eq!(s["tension_source"], "idler_balance");
+            for k in [
+                "top_strand_tension_n",
+                "bottom_strand_tension_n",
+                "idler_balance_force_n",
+                "tensioner_force_n",
+            ] {
+                assert!(f(&s[k]) > 0.0, "{side}.{k}");
+            }
+            // One tension: the idler's balance is the tensioner's force.
+            assert!(rel(f(&s["idler_balance_force_n"]), f(&s["tensioner_force_n"])) < 1e-6);
+            let wheels = s["road_wheels"].as_array().unwrap();
+            assert_eq!(wheels.len(), 7);
+            for (j, w) in wheels.iter().enumerate() {
+                assert_eq!(w["kind"], "road_wheel");
+                assert_eq!(w["index"].as_u64(), Some(j as u64 + 1));
+                assert_eq!(w["force_n"].as_array().unwrap().len(), 2);
+            }
+            assert_eq!(s["sprocket"]["kind"], "sprocket");
+            assert_eq!(s["idler"]["kind"], "idler");
+            let rollers = s["rollers"].as_array().unwrap();
+            assert_eq!(rollers.len(), t.return_rollers.len());
+            parts += f(&s["sprocket"]["vertical_n"])
+                + f(&s["idler"]["vertical_n"])
+                + rollers.iter().map(|r| f(&r["vertical_n"])).sum::<f64>();
+            runs += f(&s["ground_run_weight_n"]);
+        }
+        let total: f64 = loads.iter().sum();
+        assert!(
+            rel(total + parts, w_vehicle) < 1e-9,
+            "{total} + {parts} vs {w_vehicle}"
+        );
+        assert!(rel(f(&tr["total_load_with_track_n"]), total) < 1e-12);
+        let pushes: f64 = tr["stations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| f(&s["ground_push_n"]))
+            .sum();
+        assert!(rel(pushes + runs, w_vehicle + w_loops) < 1e-9);
+        assert!(rel(f(&tr["weight_n"]), w_vehicle + w_loops) < 1e-9);
+        assert!(rel(f(&tr["track_weight_n"]), w_loops) < 1e-9);
+    }
+
+    #[test]
+    fn statics_json_without_a_track_has_no_track_object() {
+        assert!(load(MIXED).track.is_none());
+        let v = json(&["statics", MIXED, "--json"]);
+        assert!(v.get("track").is_none_or(Value::is_null), "{}", v["track"]);
+        for s in v["stations"].as_array().unwrap() {
+            assert!(s.get("load_with_track_n").is_none_or(Value::is_null));
+            assert!(f(&s["load_n"]) > 0.0);
+        }
+        // No track to give tensions to.
+        let (_dir, file) = tension_file(
+            r#"{"left": {"top_n": 1e4, "bottom_n": 1e4}, "right": {"top_n": 1e4, "bottom_n": 1e4}}"#,
+        );
+        let (code, _, stderr) = tracksim(&["statics", MIXED, "--json", "--strand-tensions", &file]);
+        assert_ne!(code, 0);
+        assert!(stderr.contains("no [track]"), "{stderr}");
+    }
+
+    /// The idler-balance tensions given back through `--strand-tensions` are reported as given and
+    /// reproduce the loads (both solves converge the pose to 1e-12 of the weight and the loop's
+    /// closure to 1e-9 m); a split between the strands moves the loads.
+    #[test]
+    fn given_strand_tensions_are_reported_and_reproduce_the_idler_balance() {
+        let solved = json(&["statics", PAPER, "--json"]);
+        let side = |v: &Value, s: &str| {
+            let t = &v["track"][s];
+            (
+                f(&t["top_strand_tension_n"]),
+                f(&t["bottom_strand_tension_n"]),
+            )
+        };
+        let ((lt, lb), (rt, rb)) = (side(&solved, "left"), side(&solved, "right"));
+        let (_dir, file) = tension_file(&format!(
+            r#"{{"left": {{"top_n": {lt:?}, "bottom_n": {lb:?}}}, "right": {{"top_n": {rt:?}, "bottom_n": {rb:?}}}}}"#
+        ));
+        let given = json(&["statics", PAPER, "--json", "--strand-tensions", &file]);
+        let tr = &given["track"];
+        assert_eq!(tr["tension_source"], "given");
+        assert_eq!(tr["left"]["tension_source"], "given");
+        assert_eq!(tr["strand_tensions_file"].as_str(), Some(file.as_str()));
+        for (a, b) in loads_with_track(&given)
+            .iter()
+            .zip(loads_with_track(&solved))
+        {
+            assert!(rel(*a, b) < 1e-9, "{a} vs {b}");
+        }
+        assert!(rel(side(&given, "left").0, lt) < 1e-12);
+        // The bare statics are untouched by the tensions.
+        assert_eq!(
+            given["stations"][0]["load_n"],
+            solved["stations"][0]["load_n"]
+        );
+
+        // 2 kN more in the top strands than in the bottom ones: reported, and the loads move.
+        let (_dir2, split) = tension_file(&format!(
+            r#"{{"left": {{"top_n": {}, "bottom_n": {}}}, "right": {{"top_n": {}, "bottom_n": {}}}}}"#,
+            lt + 1e3,
+            lb - 1e3,
+            rt + 1e3,
+            rb - 1e3
+        ));
+        let v = json(&["statics", PAPER, "--json", "--strand-tensions", &split]);
+        assert!((f(&v["track"]["left"]["top_strand_tension_n"]) - (lt + 1e3)).abs() < 1e-6);
+        let moved = loads_with_track(&v)
+            .iter()
+            .zip(loads_with_track(&solved))
+            .map(|(a, b)| rel(*a, b))
+            .fold(0.0, f64::max);
+        assert!(moved > 1e-4, "{moved}");
+
+        // The table says so too.
+        let (code, stdout, stderr) = tracksim(&["statics", PAPER, "--strand-tensions", &split]);
+        assert_eq!(code, 0, "{stderr}");
+        assert!(stdout.contains("load_track_N"), "{stdout}");
+        assert!(stdout.contains(&format!("given in {split}")), "{stdout}");
+    }
+
+    /// A bad strand-tension file: a non-zero exit, no panic, the file and the key named.
+    #[test]
+    fn a_bad_strand_tension_file_is_an_error_naming_the_file_and_the_key() {
+        for (text, key) in [
+            (r#"{"left": {"top_n": 1e4, "bottom_n": 1e4}}"#, "right"),
+            (
+                r#"{"left": {"top_n": 1e4}, "right": {"top_n": 1e4, "bottom_n": 1e4}}"#,
+                "left.bottom_n",
+            ),
+            (
+                r#"{"left": {"top_n": "lots", "bottom_n": 1e4}, "right": {"top_n": 1e4, "bottom_n": 1e4}}"#,
+                "left.top_n",
+            ),
+            (
+                r#"{"left": {"top_n": 1e4, "bottom_n": 1e4}, "right": {"top_n": -5, "bottom_n": 1e4}}"#,
+                "right.top_n",
+            ),
+            (
+                r#"{"left": {"top_n": 1e4, "botom_n": 1e4}, "right": {"top_n": 1e4, "bottom_n": 1e4}}"#,
+                "botom_n",
+            ),
+            (r#"{"left": {"top_n": 1e4, "#, "not JSON"),
+        ] {
+            let (_dir, file) = tension_file(text);
+            let (code, stdout, stderr) =
+                tracksim(&["statics", PAPER, "--json", "--strand-tensions", &file]);
+            assert_eq!(code, 1, "{text}: {stderr}");
+            assert!(stdout.is_empty(), "{stdout}");
+            assert!(
+                stderr.contains(&file) && stderr.contains(key),
+                "{text}: {key} in {stderr}"
+            );
+            assert!(!stderr.contains("panicked"), "{stderr}");
+        }
+        let missing = "/nonexistent/strands.json";
+        let (code, _, stderr) = tracksim(&["statics", PAPER, "--strand-tensions", missing]);
+        assert_eq!(code, 1);
+        assert!(stderr.contains(missing), "{stderr}");
+    }
+}

@@ -109,6 +109,12 @@ pub struct StaticsArgs {
     /// One JSON object on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// The strand tensions at each sprocket, N, for the statics with the track (a braked sprocket
+    /// can hold two, e.g. those of a verified simulation state): a JSON file
+    /// `{"left": {"top_n": 16000, "bottom_n": 15000}, "right": {"top_n": …, "bottom_n": …}}`.
+    /// Without it each side's one tension comes from its idler's balance on the tensioner.
+    #[arg(long, value_name = "FILE.json")]
+    pub strand_tensions: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -297,12 +303,109 @@ pub fn check(a: CheckArgs) -> Result<()> {
 }
 
 pub fn statics(a: StaticsArgs) -> Result<()> {
+    use output::TrackStatics;
+    use tracksim_statics::{PerSideStrandTensions, StrandTensions, track};
+
+    /// `--strand-tensions`: exactly `left` and `right`, each exactly `top_n` and `bottom_n`, finite
+    /// and not negative; every error names the file and the key.
+    fn read_strand_tensions(path: &Path) -> Result<PerSideStrandTensions> {
+        let file = path.display();
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("--strand-tensions: cannot read {file}"))?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .with_context(|| format!("--strand-tensions: {file} is not JSON"))?;
+        /// `v` as an object with only `keys`.
+        fn object<'v>(
+            v: &'v serde_json::Value,
+            file: &std::path::Display,
+            key: &str,
+            keys: &[&str],
+        ) -> Result<&'v serde_json::Map<String, serde_json::Value>> {
+            let Some(o) = v.as_object() else {
+                bail!("--strand-tensions: {file}: {key}: must be an object with {keys:?}");
+            };
+            if let Some(k) = o.keys().find(|k| !keys.contains(&k.as_str())) {
+                bail!("--strand-tensions: {file}: {key}: unknown key `{k}` (expected {keys:?})");
+            }
+            Ok(o)
+        }
+        let root = object(&v, &file, "the top level", &["left", "right"])?;
+        let side = |name: &str| -> Result<StrandTensions> {
+            let Some(s) = root.get(name) else {
+                bail!("--strand-tensions: {file}: missing key `{name}`");
+            };
+            let s = object(s, &file, name, &["top_n", "bottom_n"])?;
+            let value = |k: &str| -> Result<f64> {
+                match s.get(k).and_then(serde_json::Value::as_f64) {
+                    Some(t) if t.is_finite() && t >= 0.0 => Ok(t),
+                    Some(t) => bail!(
+                        "--strand-tensions: {file}: {name}.{k}: must be a tension of 0 N or more, got {t}"
+                    ),
+                    None if s.contains_key(k) => bail!(
+                        "--strand-tensions: {file}: {name}.{k}: must be a number of newtons, got {}",
+                        s[k]
+                    ),
+                    None => bail!("--strand-tensions: {file}: missing key `{name}.{k}`"),
+                }
+            };
+            Ok(StrandTensions {
+                top_n: value("top_n")?,
+                bottom_n: value("bottom_n")?,
+            })
+        };
+        Ok(PerSideStrandTensions {
+            left: side("left")?,
+            right: side("right")?,
+        })
+    }
+
     let scene = scenes::load(Some(&a.scene))?;
     let eq = solve(&scene)?;
+    let given = a
+        .strand_tensions
+        .as_deref()
+        .map(read_strand_tensions)
+        .transpose()?;
+    let with_track = match (&scene.track, given) {
+        (None, None) => None,
+        (None, Some(_)) => bail!("--strand-tensions: {} has no [track]", scene.source.path),
+        (Some(t), None) => Some(match track::solve_with_track(&scene.vehicle, t) {
+            Ok(eq) => TrackStatics::Solved {
+                eq,
+                given_from: None,
+            },
+            // The bare statics still hold: print them, and say why the track's are missing.
+            Err(e) => {
+                let msg = format!("{}: {e}", scene.source.path);
+                eprintln!("warning: no statics with the track: {msg}");
+                TrackStatics::Failed(msg)
+            }
+        }),
+        (Some(t), Some(g)) => Some(TrackStatics::Solved {
+            eq: track::solve_with_track_tensions(&scene.vehicle, t, g).with_context(|| {
+                format!(
+                    "{}: no static equilibrium with the track at the strand tensions of {}",
+                    scene.source.path,
+                    a.strand_tensions
+                        .as_deref()
+                        .unwrap_or(Path::new(""))
+                        .display()
+                )
+            })?,
+            given_from: a.strand_tensions.as_ref().map(|p| p.display().to_string()),
+        }),
+    };
     if a.json {
-        print_json(&output::statics_json(&scene, &eq))
+        print_json(&output::statics_json_with_track(
+            &scene,
+            &eq,
+            with_track.as_ref(),
+        ))
     } else {
-        print!("{}", output::statics_table(&scene, &eq));
+        print!(
+            "{}",
+            output::statics_table(&scene, &eq, with_track.as_ref())
+        );
         Ok(())
     }
 }
