@@ -36,13 +36,16 @@ fn max_rel(report: &SettleReport, reference: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Check every expectation the scene gives. `statics` is the analytic equilibrium when it exists.
+/// Check every expectation the scene gives. `statics` is the analytic equilibrium of the model that
+/// ran, when it exists: with the track when the track was simulated. `loads_vs_reference_rel`
+/// applies to runs without the track only.
 pub fn evaluate(
     scene: &Scene,
     report: &SettleReport,
     statics: Option<&Equilibrium>,
 ) -> Vec<Verdict> {
-    let e: &Expectations = &scene.expect;
+    let tracked = report.track.is_some();
+    let e: &Expectations = scene.expect.for_run(tracked);
     let mut out = Vec::new();
     let no_statics = || "no analytic equilibrium".to_string();
     if let Some(want) = e.settled {
@@ -152,7 +155,9 @@ pub fn evaluate(
             m <= *tol,
         ));
     }
-    if let (Some(tol), Some(table)) = (e.loads_vs_reference_rel, &scene.reference) {
+    // The reference's calculated column is a bare-vehicle statics: it applies to runs without
+    // the track (a tracked run's loads carry the track's weight and tension).
+    if let (Some(tol), Some(table), false) = (e.loads_vs_reference_rel, &scene.reference, tracked) {
         let r: Vec<f64> = scene
             .vehicle
             .stations

@@ -431,4 +431,6 @@ pub struct ExpectFile {
     pub loads_n: Option<Vec<f64>>,
     pub loads_tol_rel: Option<f64>,
     pub loads_vs_reference_rel: Option<f64>,
+    /// What a run without the track (`--no-track`) must show instead (`[expect.no_track]`).
+    pub no_track: Option<Box<ExpectFile>>,
 }

@@ -590,11 +590,23 @@ pub struct Expectations {
     pub loads_n: Option<(Vec<f64>, f64)>,
     /// Every wheel load within this relative band of the reference table's calculated column.
     pub loads_vs_reference_rel: Option<f64>,
+    /// What a run without the scene's track must show instead (`[expect.no_track]`; `None`: the
+    /// same items).
+    pub no_track: Option<Box<Expectations>>,
 }
 
 impl Expectations {
     /// True when the scene expects nothing.
     pub fn is_empty(&self) -> bool {
         *self == Expectations::default()
+    }
+
+    /// The items a run checks: `[expect.no_track]` for a run that left the scene's track out,
+    /// when the scene gives it, else `[expect]`'s.
+    pub fn for_run(&self, tracked: bool) -> &Expectations {
+        match (&self.no_track, tracked) {
+            (Some(e), false) => e,
+            _ => self,
+        }
     }
 }

@@ -98,7 +98,7 @@ impl Resolver<'_> {
             .map(|r| self.reference(r, &vehicle))
             .transpose()?;
         let expect = match &file.expect {
-            Some(e) => self.expect(e, &vehicle, reference.is_some())?,
+            Some(e) => self.expect(e, &vehicle, reference.is_some(), "expect")?,
             None => Expectations::default(),
         };
         let drive = file
@@ -1099,19 +1099,25 @@ impl Resolver<'_> {
 }
 
 impl Resolver<'_> {
-    fn expect(&self, e: &ExpectFile, vehicle: &Vehicle, has_reference: bool) -> R<Expectations> {
+    fn expect(
+        &self,
+        e: &ExpectFile,
+        vehicle: &Vehicle,
+        has_reference: bool,
+        prefix: &str,
+    ) -> R<Expectations> {
         let pos = |key: &str, v: Option<f64>| {
-            v.map(|v| self.positive(&format!("expect.{key}"), v))
+            v.map(|v| self.positive(&format!("{prefix}.{key}"), v))
                 .transpose()
         };
         let band = |key: &str, v: Option<[f64; 2]>| -> R<Option<[f64; 2]>> {
             match v {
                 Some([lo, hi]) => {
-                    self.finite(&format!("expect.{key}[0]"), lo)?;
-                    self.finite(&format!("expect.{key}[1]"), hi)?;
+                    self.finite(&format!("{prefix}.{key}[0]"), lo)?;
+                    self.finite(&format!("{prefix}.{key}[1]"), hi)?;
                     if lo > hi {
                         return Err(self.err(
-                            format!("expect.{key}"),
+                            format!("{prefix}.{key}"),
                             format!("the band [{lo}, {hi}] is upside down"),
                         ));
                     }
@@ -1125,29 +1131,47 @@ impl Resolver<'_> {
             (Some(q), Some(tol)) => {
                 let q = vehicle.per_station(q).ok_or_else(|| {
                     let (n, per_side) = (vehicle.stations.len(), vehicle.side(Side::Left).count());
-                    self.err("expect.loads_n", format!("{} loads given; give one per station of a side ({per_side}) or one per station ({n})", q.len()))
+                    self.err(format!("{prefix}.loads_n"), format!("{} loads given; give one per station of a side ({per_side}) or one per station ({n})", q.len()))
                 })?;
                 for (i, v) in q.iter().enumerate() {
-                    self.positive(&format!("expect.loads_n[{i}]"), *v)?;
+                    self.positive(&format!("{prefix}.loads_n[{i}]"), *v)?;
                 }
-                Some((q, self.positive("expect.loads_tol_rel", tol)?))
+                Some((q, self.positive(&format!("{prefix}.loads_tol_rel"), tol)?))
             }
             (Some(_), None) => {
-                return Err(self.err("expect.loads_tol_rel", "expect.loads_n needs its tolerance"));
+                return Err(self.err(
+                    format!("{prefix}.loads_tol_rel"),
+                    format!("{prefix}.loads_n needs its tolerance"),
+                ));
             }
             (None, Some(_)) => {
                 return Err(self.err(
-                    "expect.loads_n",
-                    "expect.loads_tol_rel given without the loads",
+                    format!("{prefix}.loads_n"),
+                    format!("{prefix}.loads_tol_rel given without the loads"),
                 ));
             }
         };
         if e.loads_vs_reference_rel.is_some() && !has_reference {
             return Err(self.err(
-                "expect.loads_vs_reference_rel",
+                format!("{prefix}.loads_vs_reference_rel"),
                 "the scene has no [reference] table to compare with",
             ));
         }
+        let no_track = match &e.no_track {
+            Some(_) if prefix != "expect" => {
+                return Err(self.err(
+                    format!("{prefix}.no_track"),
+                    "[expect.no_track] cannot have a no_track of its own",
+                ));
+            }
+            Some(n) => Some(Box::new(self.expect(
+                n,
+                vehicle,
+                has_reference,
+                "expect.no_track",
+            )?)),
+            None => None,
+        };
         Ok(Expectations {
             settled: e.settled,
             settle_within_s: pos("settle_within_s", e.settle_within_s)?,
@@ -1163,6 +1187,7 @@ impl Resolver<'_> {
             max_spring_law_error_rel: pos("max_spring_law_error_rel", e.max_spring_law_error_rel)?,
             loads_n,
             loads_vs_reference_rel: pos("loads_vs_reference_rel", e.loads_vs_reference_rel)?,
+            no_track,
         })
     }
 }
