@@ -104,18 +104,20 @@ fn settled_recording_reads_back() {
     }
     assert_eq!(topics, TOPICS.iter().map(|t| t.to_string()).collect());
     // Series at every step (plus the start), 3D at 50 Hz, geometry and result once.
-    let steps = report.steps as usize;
+    // The settle's steps and the verification's after them.
+    let steps = (report.steps + report.verification.as_ref().map_or(0, |v| v.steps)) as usize;
     assert_eq!(count["/stations"], steps + 1);
     assert_eq!(count["/hull"], steps + 1);
     assert_eq!(count["/scene"], 1);
     assert_eq!(count["/result"], 1);
     let frames = count["/tf"] as f64;
-    let expected = report.settle_sim_s * 50.0;
+    let sim_s = report.settle_sim_s + report.verification.as_ref().map_or(0.0, |v| v.hold_s);
+    let expected = sim_s * 50.0;
     assert!(
         (frames - expected).abs() <= 2.0,
         "{frames} frames for {expected}"
     );
-    assert_eq!(last_time, (report.settle_sim_s * 1e9).round() as u64);
+    assert_eq!(last_time, (sim_s * 1e9).round() as u64);
 
     // Final loads and pose equal the settle report's.
     let st = last_stations.unwrap();

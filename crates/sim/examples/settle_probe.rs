@@ -23,6 +23,9 @@ fn main() {
         threads: env("THREADS").map(|t| t as u32),
         ..Default::default()
     };
+    opts.skip_verification = std::env::var("SKIPV").is_ok();
+    // `FRICTIONAL=1`: settle with the ground's friction (no frictionless settle).
+    opts.aids.frictionless_settle = std::env::var("FRICTIONAL").is_err();
     if let Some(v) = env("HULLD") {
         opts.aids.hull_linear_damping_per_s = v;
         opts.aids.hull_angular_damping_per_s = v;

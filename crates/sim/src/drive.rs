@@ -72,6 +72,10 @@ impl Simulation {
             let mu = self.scene.terrain.friction_coefficient;
             mu * 0.5 * self.weight_n() * radius
         });
+        // The verification switched every aid off; the drive keeps the arm and tensioner dampers
+        // (as requested in the options) and drops the drag aids. Without the dampers the paper
+        // vehicle's drive fails (a wheel off the ground at 8.9 m; issue 20, item 7 open).
+        self.set_aids_enabled(self.aids_requested);
         self.set_drag_aids(false);
         // The hull will travel: the distance along its heading, and the excursion check widened.
         self.hull.start_drive(&self.world, drive.distance_m);

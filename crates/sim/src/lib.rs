@@ -54,7 +54,9 @@ pub use settle::{
     Diagnostics, HoldReport, HullPoseReport, SPRING_LAW_TOL_REL, SettleReport, StationReport,
     TRACK_PENETRATION_TOL_M, TRACK_PIN_GAP_TOL_M, TRACK_REACTION_TOL_REL, TRACK_SPEED_TOL_MPS,
 };
-pub use solver::TRACK_CONTACT_DAMPING_RATIO;
+pub use solver::{
+    TRACK_CONTACT_DAMPING_RATIO, TRACK_MAX_DT_S, TRACK_MAX_SUBSTEP_S, TRACK_MIN_PGS_ITERATIONS,
+};
 pub use station::{
     LIFT_OFF_LOAD_REL, LIFT_OFF_PERSIST_S, STOP_MARGIN_RAD, STOP_PERSIST_S, StationState,
 };

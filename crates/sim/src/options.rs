@@ -12,7 +12,8 @@ pub struct SimOptions {
     pub aids: SettlingAids,
     /// Report the state where the settle criteria first hold, under the settle's own settings,
     /// without the verification at the physical settings ([`crate::Simulation::verify`]): for
-    /// studies of the settle itself. Default false.
+    /// studies of the settle itself. Default false. Over soil patches there is no verification
+    /// yet (issue 21).
     pub skip_verification: bool,
 }
 

@@ -263,7 +263,11 @@ impl Simulation {
         } else {
             self.unsettled_criteria(&window)
         };
-        let verification = if settled_aided && !self.skip_verification {
+        // Not over soil patches yet: there the settled state is not a rest of the model without
+        // the aids (the hull moved 23–173 mm in the hold and the soil's readings were lost;
+        // issue 21, docs/soil.md), so the settle's own state is reported, as before.
+        let verify = !self.skip_verification && self.terrain.soil.is_none();
+        let verification = if settled_aided && verify {
             let t0 = self.time_s - t_start;
             let max_time_s = self.scene.settle.max_time_s;
             let v = self.verify(VERIFY_HOLD_S, |sim, t, _| {
@@ -459,8 +463,8 @@ impl Simulation {
     }
 
     /// Keep simulating `duration_s` more seconds as things stand (the parked-vehicle check: nothing
-    /// drives the vehicle; the settling aids stay as they are, and free-spinning wheels have no
-    /// brakes, so the hull damping stands in for them). Reports how far the hull moved.
+    /// drives the vehicle; the settings stay as they are: after a verified settle that is the
+    /// physical settings, every aid off). Reports how far the hull moved.
     pub fn hold(
         &mut self,
         duration_s: f64,

@@ -17,6 +17,11 @@ pub const TRACK_MAX_DT_S: f64 = 1.0 / 240.0;
 /// closes the pins is the substep's length, and at 1/3840 s every vehicle tried settled with its
 /// pins within 0.22 mm (docs/chain-methods.md, docs/simulation.md, "Defaults with the track").
 pub const TRACK_MAX_SUBSTEP_S: f64 = 1.0 / 3840.0;
+/// The fewest PGS iterations per substep of a run with the track when `[track.solver]` gives
+/// none: at 8 the M113, verified at rest, crept 5.8 mm (a shoe) and its loads 6.8 % in 5 s parked
+/// at its physical settings; at 16, 0.002 mm and 3e-5 (docs/simulation.md, "Defaults with the
+/// track").
+pub const TRACK_MIN_PGS_ITERATIONS: u32 = 16;
 
 /// The settings of a run: those of a drive, and those that only serve the settle.
 #[derive(Clone, Debug)]
@@ -57,7 +62,7 @@ impl SolverPlan {
             s.internal_pgs_iterations = t
                 .solver
                 .internal_pgs_iterations
-                .unwrap_or(s.internal_pgs_iterations);
+                .unwrap_or(s.internal_pgs_iterations.max(TRACK_MIN_PGS_ITERATIONS));
             track_contact_damping_ratio = Some(
                 t.solver
                     .contact_damping_ratio

@@ -107,10 +107,10 @@ impl Simulation {
         // of material rebuilds the contacts. Otherwise they stay recycled: a rebuild of every
         // contact kicks the track (docs/track.md, "Verification").
         let friction = self.scene.terrain.friction_coefficient;
-        let contacts_rebuilt = self.ground_friction() != friction;
-        if contacts_rebuilt {
+        if self.ground_friction() != friction {
             self.set_ground_friction(friction);
         }
+        let contacts_rebuilt = self.terrain.ground.refresh_contacts;
         let dt = self.dt_s();
         let n = (hold_s / dt).round().max(1.0) as u64;
         let (t_start, steps_start) = (self.time_s, self.steps);

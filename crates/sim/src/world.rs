@@ -57,6 +57,9 @@ pub struct Simulation {
     pub(crate) drag_aids_on: bool,
     /// [`SimOptions::skip_verification`].
     pub(crate) skip_verification: bool,
+    /// Whether the options asked for the settling aids (the drive keeps the arm and tensioner
+    /// dampers then, after the verification switched every aid off).
+    pub(crate) aids_requested: bool,
     pub(crate) scene: Scene,
     statics: Option<Equilibrium>,
     track_statics: Option<Equilibrium>,
@@ -122,6 +125,7 @@ impl Simulation {
             aids,
             drag_aids_on: true,
             skip_verification: options.skip_verification,
+            aids_requested: options.aids.enabled,
             scene: scene.clone(),
             statics: start.statics.ok(),
             track_statics: scene.track.as_ref().and(start.start_statics.ok()),

@@ -145,7 +145,9 @@ fn paper_scene_drop_settles_to_the_analytic_loads() {
         .unwrap();
     // Measured: 0.005 % max load error; bound 0.02 %.
     check_against_statics("paper drop", &r, &eq, 2e-4);
-    assert_eq!(steps_seen, r.steps);
+    // Progress is reported for the settle's steps and the verification's after them.
+    let verification = r.verification.as_ref().expect("verified");
+    assert_eq!(steps_seen, r.steps + verification.steps);
     assert_eq!((r.bodies, r.joints, r.threads), (29, 28, 1));
     assert_eq!(r.initial_pose, "drop");
     assert!((r.dt_s - 1.0 / 120.0).abs() < 1e-15);

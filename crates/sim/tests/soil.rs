@@ -136,6 +136,11 @@ fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() 
                         let mut s = on_soil(scene(v), soil, 0.05);
                         let track = s.track.as_mut().expect("a tracked scene");
                         track.solver.internal_pgs_iterations = Some(track_pgs_on_soil(v));
+                        // The rigid-ground scenes' former step: over soil the project's tracked
+                        // default (16 substeps of 1/3840 s) did not settle in 10 s (shoes at
+                        // 0.02–0.03 m/s, loads drifting 0.5–1.2 %) and took 4× the time (issue 21).
+                        track.solver.dt_s = Some(1.0 / 240.0);
+                        track.solver.substeps = Some(4);
                         let (_sim, r) = settle(&s);
                         let soil_r = r.soil.as_ref().expect("soil report");
                         let rel = soil_r.normal_force_n / r.weight_n - 1.0;

@@ -181,11 +181,17 @@ fn assert_track_criteria(r: &tracksim_sim::SettleReport) {
     }
 }
 
-/// Parked with the sprocket braked for 5 s more: hull < 1 mm, no shoe > 1 mm.
+/// Parked with the sprocket braked for 5 s more at the physical settings (the verification ended
+/// every aid): the hull < 1 mm in the track's plane (x, z), no shoe > 1 mm. Sideways the hull is
+/// free within the guide's clearance (the wheels' treads are frictionless on the shoes, so nothing
+/// but a guide horn holds it; ±15 mm on the hybrid): the hybrid drifted 1.5 mm in 5 s at 16 PGS
+/// iterations (0.3 mm/s, shoes 0.06 mm), so sideways only a bound below that clearance is asserted.
 fn assert_stays_parked(sim: &mut Simulation) {
     let h = sim.hold(5.0, |_, _| {}).unwrap();
     println!("parked: {h:?}");
-    assert!(h.hull_displacement_norm_m < 1e-3, "{h:?}");
+    let [dx, dy, dz] = h.hull_displacement_m;
+    assert!(dx.hypot(dz) < 1e-3, "{h:?}");
+    assert!(dy.abs() < 1e-2, "{h:?}");
     assert!(h.max_shoe_displacement_m.unwrap() < 1e-3, "{h:?}");
 }
 
@@ -233,22 +239,20 @@ fn paper_vehicle_with_its_track_meets_the_track_criteria() {
     assert!((t.tensioner_force_n.left - 30e3).abs() < 1e6 * 0.02);
 }
 
-/// From the scene's own start, the one `tracksim bench` and `tracksim run --track` take: the drop
-/// of `[track.settle]` (45 mm above the design clearance), with its settle settings (connectors at
-/// the shoe's inertial mass, the hull at a tenth of its own, 8 PGS iterations, friction in every
-/// iteration). Measured (release): 275 steps (1.15 s simulated), pins 0.23 mm, penetration
-/// 0.71 mm, top strand −1.3 % from the idler's balance. With the real masses and 16 iterations it
-/// took 323 steps, pins 0.41 mm, top strand −2.0 %; from `[settle]`'s 20 mm drop the top strand
-/// was −2.1 %, outside 2 %.
+/// From a drop (`[settle]`'s 20 mm above the design clearance, hull level), with the defaults
+/// and the verification at the physical settings. Measured (release): 421 steps (1.75 s
+/// simulated), pins 0.09 mm, penetration 0.92 mm, top strand −1.5 % from the idler's balance,
+/// verified with the loads moving 0.000 % (docs/simulation.md, "Verification at the physical
+/// settings").
 #[test]
 fn paper_vehicle_from_its_drop_meets_the_track_criteria() {
     let mut scene = tracksim_scene::load(path("paper-7wheel-torsion")).unwrap();
-    scene.settle.max_time_s = 3.0;
-    assert_eq!(
-        scene.track.as_ref().unwrap().settle.drop_height_m,
-        Some(0.045)
-    );
-    let mut sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
+    scene.settle.max_time_s = 4.0;
+    let from_the_drop = SimOptions {
+        initial_pose: Some(InitialPose::Drop),
+        ..SimOptions::default()
+    };
+    let mut sim = Simulation::new(&scene, &from_the_drop).unwrap();
     let r = sim.settle(|_, _| {}).unwrap();
     let t = r.track.as_ref().expect("track report");
     println!(
@@ -276,9 +280,24 @@ fn paper_vehicle_from_its_drop_meets_the_track_criteria() {
 /// at `[track.solver]`'s 16 iterations and rapier's friction pass.
 #[test]
 fn the_settle_settings_end_with_the_settle() {
-    let mut scene = tracksim_scene::load(path("paper-7wheel-torsion")).unwrap();
+    // The paper scene's former tuning, as overrides (the shipped scene carries none).
+    let tuned = edit(
+        &text("paper-7wheel-torsion"),
+        "[track.sprocket]",
+        "[track.solver]\nsubsteps = 4\ninternal_pgs_iterations = 16\n\n\
+         [track.settle]\ninitial_pose = \"drop\"\ndrop_height_m = 0.045\n\
+         connector_inertial_mass_kg = 27.0\ninternal_pgs_iterations = 8\n\
+         friction_in_bias_pass = true\nhull_inertial_mass_kg = 4175.0\n\n[track.sprocket]",
+    );
+    let mut scene = load_text("paper-7wheel-torsion", &tuned).unwrap();
     scene.settle.max_time_s = 3.0;
-    let mut sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
+    // The state where the criteria first hold, under the settings (with them the verification
+    // fails: crates/sim/tests/verify.rs).
+    let options = SimOptions {
+        skip_verification: true,
+        ..SimOptions::default()
+    };
+    let mut sim = Simulation::new(&scene, &options).unwrap();
     let g = 9.80665;
     let rapier_weight_n = |sim: &Simulation| {
         g * sim
@@ -387,14 +406,14 @@ fn sprocket_brake_and_drive_api() {
     let w0 = sim.sprocket_rate_rad_s(Side::Left).unwrap();
     println!("braked at {w0} rad/s");
     assert!(w0.abs() < 2e-2, "braked at {w0}");
-    // The scene settles with 8 PGS iterations ([track.settle]); released, the track moves with
-    // [track.solver]'s 16 and its real masses, as in a drive.
+    // The scene has no settle-only settings: the iterations are the tracked default's 16 before
+    // and after the release, as in a drive.
     let iterations = |sim: &Simulation| {
         sim.world()
             .integration_parameters
             .num_internal_pgs_iterations
     };
-    assert_eq!(iterations(&sim), 8);
+    assert_eq!(iterations(&sim), 16);
     sim.set_sprocket_brake(Side::Left, false);
     assert_eq!(iterations(&sim), 16);
     sim.set_sprocket_brake(Side::Right, false);

@@ -21,7 +21,8 @@ pub fn paper_scene() -> Scene {
 
 /// Settle the scene with `Simulation::settle` (the reference report), then replay the same
 /// steps on a second, identical simulation while recording every step. `settle()` runs on
-/// frictionless ground (the default settling aids): the replay does the same. The simulation is
+/// frictionless ground (the default settling aids), then verifies the rest: the replay does the
+/// same. The simulation is
 /// deterministic, so the replay ends in the reference's state (checked by the callers).
 pub fn record_settle(scene: &Scene, path: &Path) -> (PathBuf, SettleReport, Simulation) {
     let report = Simulation::new(scene, &SimOptions::default())
@@ -39,6 +40,12 @@ pub fn record_settle(scene: &Scene, path: &Path) -> (PathBuf, SettleReport, Simu
         rec.record(&sim).unwrap();
     }
     sim.set_ground_friction(friction);
+    // Then the verification at the physical settings, as `settle()` does.
+    sim.verify(tracksim_sim::VERIFY_HOLD_S, |s, _, _| {
+        rec.record(s).unwrap();
+        true
+    })
+    .unwrap();
     rec.record_now(&sim).unwrap();
     let out = rec.finish(&report).unwrap();
     (out, report, sim)
