@@ -23,6 +23,15 @@ fn replaced(from: &str, to: &str) -> String {
     PAPER.replacen(from, to, 1)
 }
 
+/// The paper scene with a `[track.…]` section added (it carries none of its own: the defaults
+/// settle it).
+fn with_section(section: &str) -> String {
+    replaced(
+        "[track.sprocket]",
+        &format!("{section}\n\n[track.sprocket]"),
+    )
+}
+
 fn assert_error(name: &str, text: &str, needles: &[&str]) {
     let (code, stderr) = check(name, text);
     assert_eq!(code, 1, "{name}: exit code, stderr: {stderr}");
@@ -151,10 +160,7 @@ fn syntax_error_has_a_line() {
 fn a_contact_prediction_distance_must_be_positive() {
     assert_error(
         "prediction",
-        &replaced(
-            "contact_prediction_distance_m = 0.005",
-            "contact_prediction_distance_m = 0.0",
-        ),
+        &with_section("[track.solver]\ncontact_prediction_distance_m = 0.0"),
         &[
             "track.solver.contact_prediction_distance_m",
             "must be positive",
@@ -166,10 +172,7 @@ fn a_contact_prediction_distance_must_be_positive() {
 fn a_track_start_pose_must_be_drop_or_statics() {
     assert_error(
         "track_start",
-        &replaced(
-            "initial_pose = \"drop\"\ndrop_height_m = 0.045",
-            "initial_pose = \"sideways\"\ndrop_height_m = 0.045",
-        ),
+        &with_section("[track.settle]\ninitial_pose = \"sideways\"\ndrop_height_m = 0.045"),
         &["track.settle.initial_pose", "sideways"],
     );
 }
@@ -178,7 +181,7 @@ fn a_track_start_pose_must_be_drop_or_statics() {
 fn a_track_drop_height_must_not_be_negative() {
     assert_error(
         "track_drop",
-        &replaced("drop_height_m = 0.045", "drop_height_m = -0.01"),
+        &with_section("[track.settle]\ndrop_height_m = -0.01"),
         &["track.settle.drop_height_m", "negative"],
     );
 }
@@ -188,10 +191,7 @@ fn a_settling_connector_cannot_be_lighter_than_the_connector() {
     // The paper connector weighs 3 kg: a settling inertia of 2 kg would need a downward pull.
     assert_error(
         "track_connector_inertia",
-        &replaced(
-            "connector_inertial_mass_kg = 27.0",
-            "connector_inertial_mass_kg = 2.0",
-        ),
+        &with_section("[track.settle]\nconnector_inertial_mass_kg = 2.0"),
         &[
             "track.settle.connector_inertial_mass_kg",
             "at least the connector's mass, 3 kg",
@@ -203,10 +203,7 @@ fn a_settling_connector_cannot_be_lighter_than_the_connector() {
 fn the_settle_iterations_must_be_at_least_one() {
     assert_error(
         "track_settle_iterations",
-        &replaced(
-            "internal_pgs_iterations = 8\nfriction_in_bias_pass",
-            "internal_pgs_iterations = 0\nfriction_in_bias_pass",
-        ),
+        &with_section("[track.settle]\ninternal_pgs_iterations = 0"),
         &["track.settle.internal_pgs_iterations", "at least 1"],
     );
 }
@@ -215,10 +212,7 @@ fn the_settle_iterations_must_be_at_least_one() {
 fn a_settling_hull_mass_must_be_positive() {
     assert_error(
         "track_hull_inertia",
-        &replaced(
-            "hull_inertial_mass_kg = 4175.0",
-            "hull_inertial_mass_kg = 0.0",
-        ),
+        &with_section("[track.settle]\nhull_inertial_mass_kg = 0.0"),
         &["track.settle.hull_inertial_mass_kg", "positive"],
     );
 }

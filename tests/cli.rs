@@ -135,6 +135,24 @@ fn run_without_a_scene_uses_the_embedded_paper_vehicle_from_any_directory() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(stdout.contains("paper-7wheel-torsion"), "{stdout}");
+    // The main job simulates the tracks, verifies the rest, prints the loads against the statics
+    // with the track and Table 1's measured columns, and writes its JSON and MCAP into
+    // out/<scene>/ (the README names the folder).
+    assert!(
+        stdout.contains("analytic: the statics with the track")
+            && stdout.contains("measured_N")
+            && stdout.contains("verified at the physical settings"),
+        "{stdout}"
+    );
+    let folder = dir.path().join("out/paper-7wheel-torsion");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(folder.join("settle.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["settled"], serde_json::Value::Bool(true));
+    assert_eq!(json["analytic_model"], "statics_with_track");
+    assert!(json["track"].is_object() && json["verification"]["passed"] == true);
+    let mcap = std::fs::metadata(folder.join("run.mcap")).unwrap();
+    assert!(mcap.len() > 10_000, "{} bytes", mcap.len());
 }
 
 #[test]

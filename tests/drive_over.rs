@@ -119,10 +119,16 @@ fn a_drive_over_shows_one_peak_per_wheel_and_a_steady_top_run_tension() {
     assert_eq!(a.peaks_counted, 6, "{a:?}");
     assert!(a.peaks_in_order, "{a:?}");
     assert!(a.centred_share > 0.9 && a.centred_share <= 1.0, "{a:?}");
-    for p in &a.passages {
+    // The rear wheel, next to the driving sprocket, also carries the driving strand's pull
+    // (docs/instrumented-pad.md): its peak reads higher, +8.4 % from the settle, +11.5 % from the
+    // verified rest (a start 1 s later, with every aid off during that second: its peak moves by
+    // 3 % with the start). It gets 15 %; the others 10 %.
+    let last = a.passages.len() - 1;
+    for (i, p) in a.passages.iter().enumerate() {
+        let limit = if i == last { 0.15 } else { 0.10 };
         assert!(
-            p.error_rel.abs() < 0.10,
-            "{}: {:+.3}",
+            p.error_rel.abs() < limit,
+            "{}: {:+.3} (limit {limit})",
             p.station,
             p.error_rel
         );

@@ -21,7 +21,7 @@ fn scene_file(dir: &tempfile::TempDir, name: &str, text: &str) -> String {
 
 #[test]
 fn settle_json_has_the_contract_keys_and_matches_the_statics() {
-    let v = settle_json(&["settle", PAPER, "--json"]);
+    let v = settle_json(&["settle", PAPER, "--no-track", "--json"]);
     assert_eq!(v["scene"], "paper-7wheel-torsion");
     assert_eq!(v["settled"], true);
     for k in [
@@ -72,13 +72,16 @@ fn settle_json_has_the_contract_keys_and_matches_the_statics() {
 /// The JSON without its wall-clock fields.
 fn without_wall_time(mut v: Value) -> Value {
     v.as_object_mut().unwrap().remove("wall_s");
+    if let Some(verification) = v["verification"].as_object_mut() {
+        verification.remove("wall_s");
+    }
     v
 }
 
 #[test]
 fn settle_json_is_bit_identical_run_after_run() {
-    let a = settle_json(&["settle", PAPER, "--json"]);
-    let b = settle_json(&["settle", PAPER, "--json"]);
+    let a = settle_json(&["settle", PAPER, "--no-track", "--json"]);
+    let b = settle_json(&["settle", PAPER, "--no-track", "--json"]);
     // serde_json prints f64 exactly (shortest round-trip), so equal text is equal bits.
     assert_eq!(
         serde_json::to_string(&without_wall_time(a)).unwrap(),
@@ -88,8 +91,8 @@ fn settle_json_is_bit_identical_run_after_run() {
 
 #[test]
 fn one_and_two_threads_agree() {
-    let one = settle_json(&["settle", PAPER, "--json", "--threads", "1"]);
-    let two = settle_json(&["settle", PAPER, "--json", "--threads", "2"]);
+    let one = settle_json(&["settle", PAPER, "--no-track", "--json", "--threads", "1"]);
+    let two = settle_json(&["settle", PAPER, "--no-track", "--json", "--threads", "2"]);
     assert_eq!(
         (one["threads"].as_u64(), two["threads"].as_u64()),
         (Some(1), Some(2))
@@ -117,9 +120,9 @@ fn from_statics_starts_at_the_analytic_pose_and_settles_sooner() {
         "paper-drop.toml",
         &PAPER_TEXT.replacen(from, "initial_pose = \"drop\"", 1),
     );
-    let own = settle_json(&["settle", PAPER, "--json"]);
-    let drop = settle_json(&["settle", &dropped, "--json"]);
-    let stat = settle_json(&["settle", &dropped, "--json", "--from-statics"]);
+    let own = settle_json(&["settle", PAPER, "--no-track", "--json"]);
+    let drop = settle_json(&["settle", &dropped, "--no-track", "--json"]);
+    let stat = settle_json(&["settle", &dropped, "--no-track", "--json", "--from-statics"]);
     assert_eq!(own["initial_pose"], "statics");
     assert_eq!(drop["initial_pose"], "drop");
     assert_eq!(stat["initial_pose"], "statics");
@@ -132,7 +135,7 @@ fn from_statics_starts_at_the_analytic_pose_and_settles_sooner() {
 fn run_checks_the_scene_expectations_and_fails_when_one_fails() {
     let dir = tempfile::tempdir().unwrap();
     // The shipped expectations hold.
-    let (code, stdout, stderr) = tracksim(&["run", PAPER]);
+    let (code, stdout, stderr) = tracksim(&["run", PAPER, "--no-track"]);
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.contains("pass expect.loads_vs_statics_rel"),
@@ -144,7 +147,7 @@ fn run_checks_the_scene_expectations_and_fails_when_one_fails() {
         "loads_vs_statics_rel = 1e-12",
     );
     let path = scene_file(&dir, "strict.toml", &strict);
-    let (code, stdout, stderr) = tracksim(&["run", &path]);
+    let (code, stdout, stderr) = tracksim(&["run", &path, "--no-track"]);
     assert_eq!(code, 1, "{stdout}");
     assert!(
         stdout.contains("FAIL expect.loads_vs_statics_rel"),
@@ -167,7 +170,7 @@ fn run_on_a_folder_gives_one_verdict_per_scene() {
         "c_broken.toml",
         &PAPER_TEXT.replace("mass_kg = 190.0", "mass_kg = -1.0"),
     );
-    let (code, stdout, _) = tracksim(&["run", dir.path().to_str().unwrap()]);
+    let (code, stdout, _) = tracksim(&["run", dir.path().to_str().unwrap(), "--no-track"]);
     assert_eq!(code, 1);
     let lines: Vec<_> = stdout.lines().collect();
     assert!(
@@ -189,7 +192,7 @@ fn a_far_too_soft_torsion_bar_stops_with_an_error_naming_the_station() {
     let dir = tempfile::tempdir().unwrap();
     let soft = PAPER_TEXT.replace("diameter_m = 0.058", "diameter_m = 0.02");
     let path = scene_file(&dir, "soft.toml", &soft);
-    let (code, stdout, stderr) = tracksim(&["settle", &path, "--json"]);
+    let (code, stdout, stderr) = tracksim(&["settle", &path, "--no-track", "--json"]);
     assert_eq!(code, 1);
     assert!(stdout.is_empty(), "no result on stdout: {stdout}");
     // Whichever arm reaches its stop first is named, by label and by its place in the file.
@@ -211,7 +214,7 @@ fn outputs_json_is_written_whole() {
         &format!("[outputs]\njson = {:?}\n\n[terrain]", out.to_str().unwrap()),
     );
     let path = scene_file(&dir, "out.toml", &text);
-    let (code, _, stderr) = tracksim(&["run", &path]);
+    let (code, _, stderr) = tracksim(&["run", &path, "--no-track"]);
     assert_eq!(code, 0, "{stderr}");
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["settled"], true);

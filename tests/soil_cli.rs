@@ -12,7 +12,7 @@ const SOIL_SCENE: &str = concat!(
 
 #[test]
 fn settle_json_on_soil_has_the_soil_keys_and_the_soil_carries_the_weight() {
-    let v = json(&["settle", SOIL_SCENE, "--json"]);
+    let v = json(&["settle", SOIL_SCENE, "--no-track", "--json"]);
     assert_eq!(v["settled"], true);
     let s = &v["soil"];
     assert_eq!(s["name"], "sandy_loam_lll_15");
@@ -43,6 +43,7 @@ fn settle_json_on_soil_has_the_soil_keys_and_the_soil_carries_the_weight() {
             env!("CARGO_MANIFEST_DIR"),
             "/scenes/paper-7wheel-torsion.toml"
         ),
+        "--no-track",
         "--json",
     ]);
     assert!(rigid["soil"].is_null());
@@ -50,7 +51,7 @@ fn settle_json_on_soil_has_the_soil_keys_and_the_soil_carries_the_weight() {
 
 #[test]
 fn human_output_on_soil_lists_sinkage_per_wheel() {
-    let (code, out, _) = tracksim(&["settle", SOIL_SCENE]);
+    let (code, out, _) = tracksim(&["settle", SOIL_SCENE, "--no-track"]);
     assert_eq!(code, 0);
     assert!(out.contains("soil sandy_loam_lll_15: sinkage max"), "{out}");
     assert!(out.contains("left wheels on the soil"), "{out}");
@@ -64,7 +65,7 @@ fn a_step_too_long_for_the_soil_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("coarse.toml");
     std::fs::write(&path, text).unwrap();
-    let (code, _, err) = tracksim(&["settle", path.to_str().unwrap()]);
+    let (code, _, err) = tracksim(&["settle", path.to_str().unwrap(), "--no-track"]);
     assert_ne!(code, 0);
     assert!(
         err.contains("too large for the soil") && err.contains("use dt_s ≤"),

@@ -493,7 +493,8 @@ fn weight_with_tracks_n(file: &SceneFile) -> f64 {
 }
 
 /// With the project's defaults (no `[track.solver]`, no `[track.settle]`), every test vehicle
-/// settles on its tracks, from its drop and from the analytic pose, to issue 20's criteria: every
+/// settles on its tracks (simulated by default), from its drop and from the analytic pose, and
+/// passes the verification at its physical settings, to issue 20's criteria: every
 /// pin within 0.5 mm, no contact deeper than 2 mm, and the ground carrying the weight (summed here
 /// from the file) within 0.2 %. The defaults are what `docs/chain-methods.md` measured on other
 /// vehicles: a 1/240 s step in substeps of 1/3840 s (docs/simulation.md, "Defaults with the
@@ -504,7 +505,7 @@ fn every_test_vehicle_settles_on_its_tracks_with_the_defaults() {
         let p = path.to_str().unwrap();
         let w = weight_with_tracks_n(&parse(&path));
         for start in [&[][..], &["--from-statics"][..]] {
-            let mut args = vec!["settle", p, "--track", "--json"];
+            let mut args = vec!["settle", p, "--json"];
             args.extend_from_slice(start);
             let r = common::json(&args);
             let what = format!("{} {}", path.display(), start.join(" "));
@@ -514,6 +515,14 @@ fn every_test_vehicle_settles_on_its_tracks_with_the_defaults() {
             assert!(gap <= 5e-4, "{what}: pins {gap} m apart");
             let pen = f(d, "max_penetration_m");
             assert!(pen <= 2e-3, "{what}: penetration {pen} m");
+            // Verified at the physical settings (every aid off, real masses, held 1 s): what
+            // moved stays within the issue's limits, and the readings above are after it.
+            let v = &r["verification"];
+            assert_eq!(v["passed"], Value::Bool(true), "{what}: {v}");
+            assert!(f(v, "hold_s") >= 1.0 - 1e-9, "{what}: {v}");
+            assert!(f(v, "load_change_rel") <= 5e-3, "{what}: {v}");
+            assert!(f(v, "hull_drift_m") <= 1e-3, "{what}: {v}");
+            assert!(f(v, "max_pin_gap_m") <= 5e-4, "{what}: {v}");
             let reaction = f(&r, "ground_reaction_n");
             assert!(
                 (reaction / w - 1.0).abs() <= 2e-3,

@@ -12,7 +12,7 @@ const PAPER: &str = concat!(
 
 #[test]
 fn bench_json_has_one_run_per_scene_and_thread_count() {
-    let v = json(&["bench", PAPER, "--repeats", "1", "--json"]);
+    let v = json(&["bench", PAPER, "--no-track", "--repeats", "1", "--json"]);
     let runs = v["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 2);
     for (r, threads) in runs.iter().zip([1, 2]) {
@@ -59,6 +59,7 @@ fn bench_speedup_is_against_the_1_thread_runs_wherever_they_are_listed() {
     let v = json(&[
         "bench",
         PAPER,
+        "--no-track",
         "--repeats",
         "3",
         "--threads",

@@ -24,10 +24,10 @@ pub struct BenchArgs {
     /// Thread counts to measure.
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub threads: Vec<u32>,
-    /// Settle without the scenes' tracks (the default for now).
+    /// Settle without the scenes' tracks.
     #[arg(long, conflicts_with = "track")]
     pub no_track: bool,
-    /// Simulate the scenes' tracks too (from each scene's start pose; docs/track.md).
+    /// Simulate the scenes' tracks (the default when a scene has one; kept for scripts).
     #[arg(long)]
     pub track: bool,
     /// One JSON object on stdout instead of the table.
@@ -198,7 +198,7 @@ pub fn bench(a: BenchArgs) -> Result<()> {
     let mut runs = Vec::new();
     for path in &a.scenes {
         let mut scene = scenes::load(Some(path))?;
-        if !a.track {
+        if a.no_track {
             scene.track = None;
         }
         runs.extend(bench_scene(&scene, &a.threads, a.repeats)?);

@@ -23,6 +23,10 @@ pub struct RunArgs {
     /// One JSON object on stdout instead of the summary (single scenes only).
     #[arg(long)]
     pub json: bool,
+    /// Folder for a single scene's outputs, `settle.json` and `run.mcap` (default:
+    /// `out/<scene name>/`; the scene's `[outputs]` paths, or `--mcap`, take precedence).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -45,11 +49,15 @@ pub struct SimArgs {
     /// Start from the analytic equilibrium instead of the scene's start pose.
     #[arg(long)]
     pub from_statics: bool,
-    /// Settle the vehicle on its road wheels, without its track (the default for now).
+    /// Start from a drop (`settle.drop_height_m` above the analytic pose, hull level) instead of
+    /// the scene's start pose.
+    #[arg(long, conflicts_with = "from_statics")]
+    pub from_drop: bool,
+    /// Leave the scene's track out: settle the vehicle on its road wheels (a `[drive]` is then
+    /// skipped).
     #[arg(long, conflicts_with = "track")]
     pub no_track: bool,
-    /// Simulate the scene's track too, from the scene's `[track.settle]` start (the paper scene's
-    /// is a drop, the hybrid's and the M113's the analytic pose; docs/track.md).
+    /// Simulate the scene's track (the default when it has one; kept for scripts).
     #[arg(long)]
     pub track: bool,
     /// Record the run to this MCAP file (overrides the scene's outputs.mcap).
@@ -66,7 +74,7 @@ impl SimArgs {
         Ok(RunChoices {
             threads: self.threads,
             from_statics: self.from_statics,
-            track: self.track,
+            from_drop: self.from_drop,
             no_track: self.no_track,
             quiet,
             mcap: self.mcap.clone(),
@@ -179,25 +187,50 @@ pub fn run(a: RunArgs) -> Result<()> {
         }
         return run_folder(dir, &a.sim.choices(true)?);
     }
-    let scene = scenes::load(a.scene.as_deref())?;
-    let run = simulate::settle_scene(&scene, &a.sim.choices(false)?)?;
-    let json = simulate::settle_json(&scene, &run);
-    if let Some(path) = &scene.outputs.json {
-        let text = serde_json::to_string_pretty(&json)? + "\n";
-        write_whole(Path::new(path), text.as_bytes())
-            .with_context(|| format!("{}: outputs.json", scene.source.path))?;
-        eprintln!("wrote {path}");
+    if a.out.is_some() && a.scene.as_deref().is_some_and(Path::is_dir) {
+        bail!("--out takes a single scene");
     }
+    let scene = scenes::load(a.scene.as_deref())?;
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(&scene.name));
+    let mut choices = a.sim.choices(false)?;
+    if choices.mcap.is_none() && scene.outputs.mcap.is_none() {
+        choices.mcap = Some(dir.join("run.mcap"));
+    }
+    if let Some(m) = &choices.mcap
+        && let Some(parent) = m.parent().filter(|p| !p.as_os_str().is_empty())
+    {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating the output folder {}", parent.display()))?;
+    }
+    let run = simulate::settle_scene(&scene, &choices)?;
+    let json = simulate::settle_json(&scene, &run);
+    let json_path = scene
+        .outputs
+        .json
+        .as_ref()
+        .map_or_else(|| dir.join("settle.json"), PathBuf::from);
+    if let Some(parent) = json_path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating the output folder {}", parent.display()))?;
+    }
+    let text = serde_json::to_string_pretty(&json)? + "\n";
+    write_whole(&json_path, text.as_bytes())
+        .with_context(|| format!("{}: writing {}", scene.source.path, json_path.display()))?;
+    eprintln!("wrote {}", json_path.display());
     if a.json {
         print_json(&json)?;
     } else {
         print!("{}", simulate::settle_table(&scene, &run));
-        if scene.expect.is_empty() {
+        if run.verdicts.is_empty() {
             println!("(the scene has no [expect] section)");
         } else {
             print!("{}", simulate::verdict_lines(&run));
         }
     }
+    run.settled_or_error(&scene)?;
     if !run.passed() {
         let failed = run.verdicts.iter().filter(|v| !v.pass).count();
         bail!(
@@ -225,7 +258,7 @@ fn run_folder(dir: &Path, choices: &RunChoices) -> Result<()> {
         let outcome = scenes::load(Some(path))
             .and_then(|scene| Ok((simulate::settle_scene(&scene, choices)?, scene)));
         match outcome {
-            Ok((run, scene)) => {
+            Ok((run, _scene)) => {
                 let r = &run.report;
                 let bad: Vec<_> = run
                     .verdicts
@@ -233,7 +266,7 @@ fn run_folder(dir: &Path, choices: &RunChoices) -> Result<()> {
                     .filter(|v| !v.pass)
                     .map(|v| format!("{}: {} (expected {})", v.name, v.measured, v.limit))
                     .collect();
-                let pass = bad.is_empty() && !scene.expect.is_empty();
+                let pass = bad.is_empty() && !run.verdicts.is_empty() && r.settled;
                 if !pass {
                     failed += 1;
                 }
@@ -245,7 +278,9 @@ fn run_folder(dir: &Path, choices: &RunChoices) -> Result<()> {
                     r.settle_sim_s,
                     r.steps,
                     r.wall_s,
-                    if scene.expect.is_empty() {
+                    if !r.settled {
+                        r.not_settled_because.join("; ")
+                    } else if run.verdicts.is_empty() {
                         "no [expect] section".to_string()
                     } else if bad.is_empty() {
                         format!("{} expectations hold", run.verdicts.len())
@@ -275,11 +310,11 @@ pub fn settle(a: SettleArgs) -> Result<()> {
     let scene = scenes::load(Some(&a.scene))?;
     let run = simulate::settle_scene(&scene, &a.sim.choices(false)?)?;
     if a.json {
-        print_json(&simulate::settle_json(&scene, &run))
+        print_json(&simulate::settle_json(&scene, &run))?;
     } else {
         print!("{}", simulate::settle_table(&scene, &run));
-        Ok(())
     }
+    run.settled_or_error(&scene)
 }
 
 pub fn check(a: CheckArgs) -> Result<()> {

@@ -18,10 +18,9 @@ pub struct RunChoices {
     pub threads: Option<u32>,
     /// Start from the analytic equilibrium.
     pub from_statics: bool,
-    /// Simulate the scene's track (it does not settle to its criteria yet: opt in). A scene with a
-    /// `[drive]` section implies it.
-    pub track: bool,
-    /// Explicitly without the track (`--no-track`): a `[drive]` section is then skipped.
+    /// Start from a drop.
+    pub from_drop: bool,
+    /// Without the scene's track (`--no-track`): a `[drive]` section is then skipped.
     pub no_track: bool,
     /// No progress output.
     pub quiet: bool,
@@ -57,6 +56,29 @@ impl SimRun {
     /// True when every expectation holds.
     pub fn passed(&self) -> bool {
         self.verdicts.iter().all(|v| v.pass)
+    }
+
+    /// An error saying why, when the vehicle did not settle or its verification failed (the
+    /// criteria that did not hold, and where).
+    pub fn settled_or_error(&self, scene: &Scene) -> Result<()> {
+        let r = &self.report;
+        if r.settled {
+            return Ok(());
+        }
+        let when = if r.verification.is_some() {
+            "it met the settle criteria, but its verification at the physical settings failed"
+                .to_string()
+        } else {
+            format!(
+                "not within settle.max_time_s = {} s",
+                scene.settle.max_time_s
+            )
+        };
+        anyhow::bail!(
+            "{}: the vehicle did not settle ({when}): {}",
+            scene.source.path,
+            r.not_settled_because.join("; ")
+        )
     }
 }
 
@@ -135,28 +157,24 @@ fn finish_stopped(
 /// Settle one scene, recording it when asked.
 pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
     let mut scene = scene.clone();
-    // A drive-over is driven by the track's sprockets: its scene implies the track.
-    let drive_implied = scene.drive.is_some() && !choices.no_track;
     if scene.drive.is_some() && choices.no_track && !choices.quiet {
         eprintln!(
             "{}: --no-track: settling only, without the scene's [drive] (the drive-over needs the track)",
             scene.source.path
         );
     }
-    if scene.track.is_some() && !choices.track && !drive_implied {
-        // The track is opt-in while issue 5 is open: from the scenes' drop start it does not yet
-        // meet every criterion on every scene, and it costs 10–30× the time (docs/track.md).
-        if !choices.quiet {
-            eprintln!(
-                "{}: settling without the scene's track (pass --track to simulate it; see docs/track.md)",
-                scene.source.path
-            );
-        }
+    if choices.no_track {
         scene.track = None;
     }
     let scene = &scene;
     let options = SimOptions {
-        initial_pose: choices.from_statics.then_some(InitialPose::Statics),
+        initial_pose: if choices.from_statics {
+            Some(InitialPose::Statics)
+        } else if choices.from_drop {
+            Some(InitialPose::Drop)
+        } else {
+            None
+        },
         threads: choices.threads,
         ..SimOptions::default()
     };
@@ -223,7 +241,13 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
         }
         _ => None,
     };
-    let statics = tracksim_statics::solve(&scene.vehicle).ok();
+    // The analytic answer of the model simulated: with the track when it ran.
+    let statics = match &scene.track {
+        Some(t) => tracksim_statics::track::solve_with_track(&scene.vehicle, t)
+            .ok()
+            .map(|t| t.equilibrium),
+        None => tracksim_statics::solve(&scene.vehicle).ok(),
+    };
     let verdicts = expect::evaluate(scene, &report, statics.as_ref());
     let run = SimRun {
         report,
@@ -247,6 +271,8 @@ pub struct SettleJson {
     scene: String,
     scene_file: String,
     settled: bool,
+    /// The settle criteria (or the verification limits) that did not hold, in words.
+    not_settled_because: Vec<String>,
     initial_pose: &'static str,
     settle_sim_s: f64,
     wall_s: f64,
@@ -258,6 +284,8 @@ pub struct SettleJson {
     weight_n: f64,
     ground_reaction_n: f64,
     hull: HullPoseReport,
+    /// What `analytic_*` come from: `"statics_with_track"` when the track ran, else `"statics"`.
+    analytic_model: &'static str,
     analytic_hull: Option<AnalyticHullJson>,
     stations: Vec<SettleStationJson>,
     diagnostics: Diagnostics,
@@ -265,6 +293,9 @@ pub struct SettleJson {
     track: Option<tracksim_sim::TrackReport>,
     /// The soil's results (null without soil patches).
     soil: Option<tracksim_sim::SoilReport>,
+    /// What moved while the settled vehicle was held at its physical settings (null when it did
+    /// not settle).
+    verification: Option<tracksim_sim::VerificationReport>,
     /// The drive-over after settling (null without a `[drive]` or without the track).
     drive: Option<tracksim_sim::DriveReport>,
     expectations: Vec<Verdict>,
@@ -297,6 +328,7 @@ pub fn settle_json(scene: &Scene, run: &SimRun) -> SettleJson {
         scene: scene.name.clone(),
         scene_file: scene.source.path.clone(),
         settled: r.settled,
+        not_settled_because: r.not_settled_because.clone(),
         initial_pose: r.initial_pose,
         settle_sim_s: r.settle_sim_s,
         wall_s: r.wall_s,
@@ -308,6 +340,11 @@ pub fn settle_json(scene: &Scene, run: &SimRun) -> SettleJson {
         weight_n: r.weight_n,
         ground_reaction_n: r.ground_reaction_n,
         hull: r.hull.clone(),
+        analytic_model: if r.track.is_some() {
+            "statics_with_track"
+        } else {
+            "statics"
+        },
         analytic_hull: run.statics.as_ref().map(|eq| AnalyticHullJson {
             pitch_deg: eq.pose.pitch_rad.to_degrees(),
             roll_deg: eq.pose.roll_rad.to_degrees(),
@@ -335,6 +372,7 @@ pub fn settle_json(scene: &Scene, run: &SimRun) -> SettleJson {
         diagnostics: r.diagnostics.clone(),
         track: r.track.clone(),
         soil: r.soil.clone(),
+        verification: r.verification.clone(),
         drive: run.drive.clone(),
         expectations: run.verdicts.clone(),
     }
@@ -347,25 +385,61 @@ pub fn settle_table(scene: &Scene, run: &SimRun) -> String {
         "scene {} ({}), {} bodies, {} joints, {} thread(s), start: {}\n",
         scene.name, scene.source.path, r.bodies, r.joints, r.threads, r.initial_pose
     );
-    let mut t = Table::new(&[
+    let analytic = if r.track.is_some() {
+        "statics with the track"
+    } else {
+        "statics"
+    };
+    // The reference's measured wheel loads (Table 1's left and right columns), side by side.
+    let measured = |side: &str, index: usize| {
+        let row = scene
+            .reference
+            .as_ref()?
+            .rows
+            .iter()
+            .find(|r| r.station == index)?;
+        Some(if side == "left" {
+            row.left_n
+        } else {
+            row.right_n
+        })
+    };
+    let mut head = vec![
         "station",
         "beta_deg",
         "load_N",
         "analytic_N",
         "diff_%",
         "torque_Nm",
-    ]);
+    ];
+    if scene.reference.is_some() {
+        head.extend(["measured_N", "vs_measured_%"]);
+    }
+    let mut t = Table::new(&head);
     for (i, s) in r.stations.iter().enumerate() {
         let a = run.statics.as_ref().map(|eq| eq.stations[i].load_n);
-        t.row(vec![
+        let mut row = vec![
             s.label.clone(),
             format!("{:.3}", s.beta_deg),
             format!("{:.1}", s.load_n),
             a.map_or("-".into(), |a| format!("{a:.1}")),
             a.map_or("-".into(), |a| pct(s.load_n, a)),
             format!("{:.0}", s.spring_torque_nm),
-        ]);
+        ];
+        if scene.reference.is_some() {
+            let m = measured(s.side, s.index);
+            row.push(m.map_or("-".into(), |m| format!("{m:.0}")));
+            row.push(m.map_or("-".into(), |m| pct(s.load_n, m)));
+        }
+        t.row(row);
     }
+    out.push_str(&format!(
+        "analytic: the {analytic}{}\n",
+        scene
+            .reference
+            .as_ref()
+            .map_or(String::new(), |r| format!("; measured: {}", r.source))
+    ));
     out.push_str(&t.render());
     out.push_str(&format!(
         "hull: pitch {:+.4}°, roll {:+.4}°, CG height {:.4} m, clearance {:.4} m",
@@ -393,6 +467,12 @@ pub fn settle_table(scene: &Scene, run: &SimRun) -> String {
         r.dt_s,
         r.wall_s
     ));
+    for why in &r.not_settled_because {
+        out.push_str(&format!("  not settled: {why}\n"));
+    }
+    if let Some(v) = &r.verification {
+        out.push_str(&verification_line(v));
+    }
     if let Some(s) = &r.soil {
         out.push_str(&soil_lines(s));
     }
@@ -415,6 +495,28 @@ pub fn settle_table(scene: &Scene, run: &SimRun) -> String {
         ));
     }
     out
+}
+
+/// What the verification measured, in one line.
+fn verification_line(v: &tracksim_sim::VerificationReport) -> String {
+    let mut line = format!(
+        "verified at the physical settings over {:.2} s: loads moved {:.3} % (wheel {}), hull {:.3} mm",
+        v.hold_s,
+        100.0 * v.load_change_rel,
+        v.load_change_station,
+        1e3 * v.hull_drift_m
+    );
+    if let (Some(t), Some(s), Some(g)) = (v.tension_change_rel, v.max_shoe_drift_m, v.max_pin_gap_m)
+    {
+        line.push_str(&format!(
+            ", tensions {:.3} %, shoes {:.3} mm, pins ≤ {:.3} mm",
+            100.0 * t,
+            1e3 * s,
+            1e3 * g
+        ));
+    }
+    line.push_str(if v.passed { ": passed\n" } else { ": FAILED\n" });
+    line
 }
 
 /// The soil summary of a settled scene (per shoe with a track, per wheel without).
