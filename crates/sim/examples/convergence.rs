@@ -42,7 +42,7 @@ const VEHICLES: [(&str, &str); 3] = [
 /// the scene's, the analytic pose).
 struct Variant {
     key: &'static str,
-    label: &'static str,
+    label: String,
     keys: String,
     start: Option<InitialPose>,
     /// A refinement of the numerics (plotted), or a reference run (tables only).
@@ -51,45 +51,48 @@ struct Variant {
 
 fn variants() -> Vec<Variant> {
     let dt2 = 1.0 / 480.0;
+    // The defaults' PGS iterations (the scenes' [solver] gives fewer), doubled and quadrupled.
+    let pgs = tracksim_sim::TRACK_MIN_PGS_ITERATIONS;
+    let (x2, x4) = (2 * pgs, 4 * pgs);
     vec![
         Variant {
             key: "defaults",
-            label: "defaults",
+            label: "defaults".into(),
             keys: String::new(),
             start: None,
             refinement: true,
         },
         Variant {
-            key: "pgs16",
-            label: "PGS ×2 (16)",
-            keys: "internal_pgs_iterations = 16\n".into(),
+            key: "pgs_x2",
+            label: format!("PGS ×2 ({x2})"),
+            keys: format!("internal_pgs_iterations = {x2}\n"),
             start: None,
             refinement: true,
         },
         Variant {
-            key: "pgs32",
-            label: "PGS ×4 (32)",
-            keys: "internal_pgs_iterations = 32\n".into(),
+            key: "pgs_x4",
+            label: format!("PGS ×4 ({x4})"),
+            keys: format!("internal_pgs_iterations = {x4}\n"),
             start: None,
             refinement: true,
         },
         Variant {
             key: "dt2_sub16",
-            label: "dt/2, substep/2 (1/480 s × 16)",
+            label: "dt/2, substep/2 (1/480 s × 16)".into(),
             keys: format!("dt_s = {dt2}\nsubsteps = 16\n"),
             start: None,
             refinement: true,
         },
         Variant {
             key: "dt2_sub8",
-            label: "dt/2, same substep (1/480 s × 8)",
+            label: "dt/2, same substep (1/480 s × 8)".into(),
             keys: format!("dt_s = {dt2}\nsubsteps = 8\n"),
             start: None,
             refinement: true,
         },
         Variant {
             key: "defaults_drop",
-            label: "defaults, from a drop (not a refinement)",
+            label: "defaults, from a drop (not a refinement)".into(),
             keys: String::new(),
             start: Some(InitialPose::Drop),
             refinement: false,
@@ -441,7 +444,7 @@ fn plot(file: &str, variants: &[Variant], results: &[(&str, Vec<Run>)]) -> Res {
         let y = row(k);
         key.draw(&PathElement::new([(5, y), (35, y)], col.stroke_width(2)))?;
         key.draw(&Circle::new((20, y), 4, col.filled()))?;
-        key.draw(&Text::new(v.label, (45, y - 8), font.clone()))?;
+        key.draw(&Text::new(v.label.clone(), (45, y - 8), font.clone()))?;
     }
     root.present()?;
     Ok(())
