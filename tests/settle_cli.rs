@@ -225,3 +225,39 @@ fn outputs_json_is_written_whole() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+/// A tracked vehicle that cannot settle in its time says why: `settle` prints its JSON with
+/// `settled: false` and every criterion that failed, then exits non-zero with them. (0.6 s is a
+/// third of the 1.76 s the paper vehicle needs on its tracks from the analytic pose.)
+#[test]
+fn a_run_that_does_not_settle_exits_non_zero_and_says_which_criteria_failed() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = PAPER_TEXT.replacen(
+        "[settle]\ninitial_pose = \"statics\"",
+        "[settle]\ninitial_pose = \"statics\"\nmax_time_s = 0.6",
+        1,
+    );
+    assert_ne!(text, PAPER_TEXT, "the scene's [settle] section moved");
+    let path = scene_file(&dir, "short.toml", &text);
+    let (code, stdout, stderr) = tracksim(&["settle", &path, "--json"]);
+    assert_eq!(code, 1, "{stderr}");
+    let v: Value = serde_json::from_str(&stdout).expect("the JSON is still printed");
+    assert_eq!(v["settled"], Value::Bool(false));
+    assert!(v["verification"].is_null(), "{}", v["verification"]);
+    let because: Vec<&str> = v["not_settled_because"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m.as_str().unwrap())
+        .collect();
+    assert!(!because.is_empty());
+    assert!(
+        stderr.contains("short.toml")
+            && stderr.contains("did not settle (not within settle.max_time_s = 0.6 s)"),
+        "{stderr}"
+    );
+    for m in &because {
+        assert!(stderr.contains(m), "{m} not in: {stderr}");
+    }
+    println!("{stderr}");
+}
