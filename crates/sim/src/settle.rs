@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use tracksim_scene::InitialPose;
 
-use crate::verify::VERIFY_HOLD_S;
+use crate::verify::{VERIFY_HOLD_S, distance, max_change_rel, max_distance};
 use crate::{SimError, Simulation};
 
 /// The spring-law error (applied elastic torque against the unit's law at the measured angle)
@@ -495,27 +495,15 @@ impl Simulation {
             end.cg_m[1] - start.cg_m[1],
             end.cg_m[2] - start.cg_m[2],
         ];
-        let max_load_change_rel = self
-            .loads()
-            .iter()
-            .zip(&loads0)
-            .map(|(q, q0)| (q - q0).abs() / q0.abs().max(f64::MIN_POSITIVE))
-            .fold(0.0, f64::max);
-        let max_shoe = self
-            .shoe_positions_m()
-            .iter()
-            .zip(&shoes0)
-            .map(|(a, b)| {
-                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-            })
-            .fold(0.0, f64::max);
+        let max_load_change_rel = max_change_rel(&self.loads(), &loads0).0;
+        let max_shoe = max_distance(&self.shoe_positions_m(), &shoes0);
         Ok(HoldReport {
             max_shoe_displacement_m: self.has_track().then_some(max_shoe),
             duration_s: self.time_s - t_start,
             steps: self.steps - steps_start,
             wall_s: wall.elapsed().as_secs_f64(),
             hull_displacement_m: d,
-            hull_displacement_norm_m: (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt(),
+            hull_displacement_norm_m: distance(&end.cg_m, &start.cg_m),
             pitch_change_deg: end.pitch_deg - start.pitch_deg,
             roll_change_deg: end.roll_deg - start.roll_deg,
             final_hull_speed_mps: end.speed_mps,

@@ -53,12 +53,21 @@ struct Snapshot {
     shoes: Vec<[f64; 3]>,
 }
 
-fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+/// Distance between two points, m.
+pub(crate) fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
+/// Largest distance between the pairs of points, m.
+pub(crate) fn max_distance(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| distance(p, q))
+        .fold(0.0, f64::max)
+}
+
 /// Largest `|a − b| / |b|` over the pairs, with its index.
-fn max_change_rel(a: &[f64], b: &[f64]) -> (f64, usize) {
+pub(crate) fn max_change_rel(a: &[f64], b: &[f64]) -> (f64, usize) {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs() / y.abs().max(f64::MIN_POSITIVE))
@@ -137,14 +146,9 @@ impl Simulation {
             .has_track()
             .then(|| max_change_rel(&after.tensions, &before.tensions).0);
         let hull_drift_m = distance(&after.hull_cg, &before.hull_cg);
-        let max_shoe_drift_m = self.has_track().then(|| {
-            after
-                .shoes
-                .iter()
-                .zip(&before.shoes)
-                .map(|(a, b)| distance(a, b))
-                .fold(0.0, f64::max)
-        });
+        let max_shoe_drift_m = self
+            .has_track()
+            .then(|| max_distance(&after.shoes, &before.shoes));
         let mut moved = Vec::new();
         if load_change_rel > VERIFY_LOAD_TOL_REL {
             moved.push(format!(
