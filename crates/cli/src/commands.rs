@@ -199,11 +199,8 @@ pub fn run(a: RunArgs) -> Result<()> {
     if choices.mcap.is_none() && scene.outputs.mcap.is_none() {
         choices.mcap = Some(dir.join("run.mcap"));
     }
-    if let Some(m) = &choices.mcap
-        && let Some(parent) = m.parent().filter(|p| !p.as_os_str().is_empty())
-    {
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("creating the output folder {}", parent.display()))?;
+    if let Some(m) = &choices.mcap {
+        create_parent(m)?;
     }
     let run = simulate::settle_scene(&scene, &choices)?;
     let json = simulate::settle_json(&scene, &run);
@@ -212,10 +209,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         .json
         .as_ref()
         .map_or_else(|| dir.join("settle.json"), PathBuf::from);
-    if let Some(parent) = json_path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("creating the output folder {}", parent.display()))?;
-    }
+    create_parent(&json_path)?;
     let text = serde_json::to_string_pretty(&json)? + "\n";
     write_whole(&json_path, text.as_bytes())
         .with_context(|| format!("{}: writing {}", scene.source.path, json_path.display()))?;
@@ -240,6 +234,15 @@ pub fn run(a: RunArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Create the folder an output file goes into, when it has one.
+fn create_parent(file: &Path) -> Result<()> {
+    match file.parent().filter(|p| !p.as_os_str().is_empty()) {
+        Some(dir) => std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating the output folder {}", dir.display())),
+        None => Ok(()),
+    }
 }
 
 /// Every `*.toml` in a folder, one verdict line each; fails when any scene fails.
