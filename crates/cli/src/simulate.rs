@@ -545,8 +545,11 @@ fn soil_lines(s: &tracksim_sim::SoilReport) -> String {
         out.push_str(&format!(", Rowland MMP {:.1} kPa", 1e-3 * mmp));
     }
     out.push_str(&format!(
-        "; soil reaction {:.1} N over {:.3} m²\n",
-        s.normal_force_n, s.contact_area_m2
+        "; soil reaction {:.1} N over {:.3} m²; {:.1} % of it on nodes below their memory (memory excess {:.1} %)\n",
+        s.normal_force_n,
+        s.contact_area_m2,
+        100.0 * s.unloading_load_fraction,
+        100.0 * s.memory_excess_rel
     ));
     for (side, z, p) in [
         ("left", &s.shoe_sinkage_m.left, &s.shoe_pressure_pa.left),

@@ -1,7 +1,9 @@
 //! Diagnostic: settle a scene (with its track) with settling aids and solver steps overridden
 //! from the environment, and print the outcome. `HULLD` hull damping 1/s, `TRACKD` shoe damping
 //! 1/s, `HULLDL`/`HULLDA` the hull's linear or angular damping alone, `ARMZ` arm damping ratio,
-//! `SOILD` shoe damping over soil 1/s, `THREADS`, `HOLD` seconds parked after settling.
+//! `SOILD` shoe damping over soil 1/s, `THREADS`, `HOLD` seconds parked after settling; over soil
+//! `SOILTRACE=s` prints the soil's branch loads every s simulated seconds, `SOILNODES` the nodes'
+//! deficit below their memory along x, `FASTEST` where the fastest bodies are at the end.
 //! `cargo run --release -p tracksim-sim --example settle_probe -- scenes/paper-7wheel-torsion.toml`
 
 use std::time::Instant;
@@ -48,7 +50,45 @@ fn main() {
     }
     let wall = Instant::now();
     let mut sim = tracksim_sim::Simulation::new(&scene, &opts).unwrap_or_else(|e| panic!("{e}"));
-    let r = sim.settle(|_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    // `SOILTRACE=s`: every s of simulated time, the soil's unloading share and memory excess.
+    let trace = env("SOILTRACE");
+    let mut next = 0.0;
+    let r = sim
+        .settle_observed(|sim, t, _| {
+            if let (Some(dt), Some(s)) = (trace, sim.soil_report())
+                && t >= next
+            {
+                next += dt;
+                let h = sim.hull_state();
+                let tr = sim.track_report();
+                let tens = tr.as_ref().map_or(0.0, |r| r.tensioner_force_n.left);
+                let mid = tr.as_ref().map_or(0.0, |r| {
+                    let t = &r.tension_n.left;
+                    t.iter().sum::<f64>() / t.len().max(1) as f64
+                });
+                let (fv, fp) = sim
+                    .world()
+                    .bodies
+                    .iter()
+                    .filter(|(_, b)| b.is_dynamic())
+                    .map(|(_, b)| (b.linvel().length(), b.translation()))
+                    .fold((0.0, Default::default()), |a, b| if b.0 > a.0 { b } else { a });
+                println!("   fastest {fv:.3} m/s at ({:+.2}, {:+.2}, {:+.3})", fp.x, fp.y, fp.z);
+                println!(
+                    "t {t:.2}: tensioner {:.0} N, mean link tension {:.0} N, reaction {:+.3} %, unloading {:.1} %, excess {:.2} %, mean sinkage {:.2} mm, hull z {:.4} pitch {:+.4}°",
+                    tens,
+                    mid,
+                    100.0 * (s.normal_force_n / sim.weight_n() - 1.0),
+                    100.0 * s.unloading_load_fraction,
+                    100.0 * s.memory_excess_rel,
+                    1e3 * s.mean_sinkage_m,
+                    h.clearance_m,
+                    h.pitch_deg
+                );
+            }
+            true
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
     let d = &r.diagnostics;
     println!(
         "settled {} at {:.3} s sim, {} steps, {:.3} s wall ({:.3} incl. build) | hull {:.1e} m/s, drift {:.1e}, gap {:.3} mm, pen {:.3} mm, track {:.1e} m/s",
@@ -104,11 +144,14 @@ fn main() {
     }
     if let Some(soil) = &r.soil {
         println!(
-            "soil {}: mean sinkage {:.1} mm, uniform track {:.1} mm, deepest {:.1} mm",
+            "soil {}: mean sinkage {:.1} mm, uniform track {:.1} mm, deepest {:.1} mm, reaction {:+.3} %, unloading load {:.1} %, memory excess {:.2} %",
             soil.name,
             1e3 * soil.mean_sinkage_m,
             1e3 * soil.uniform_track_sinkage_m.unwrap_or(f64::NAN),
-            1e3 * soil.max_sinkage_m
+            1e3 * soil.max_sinkage_m,
+            100.0 * (soil.normal_force_n / r.weight_n - 1.0),
+            100.0 * soil.unloading_load_fraction,
+            100.0 * soil.memory_excess_rel
         );
         // Node by node under the track: the sinkage against Bekker's at the node's own pressure
         // (the track's width as b): what the soil's memory adds beyond the pressure peaks.
@@ -126,6 +169,54 @@ fn main() {
                     "nodes {n}: mean sinkage {:.1} mm, mean Bekker sinkage of their pressures {:.1} mm",
                     1e3 * z / n,
                     1e3 * zb / n
+                );
+            }
+        }
+    }
+    // The fastest bodies at the end: where they are.
+    if std::env::var("FASTEST").is_ok() {
+        let mut v: Vec<(f64, [f64; 3], f64)> = sim
+            .world()
+            .bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| {
+                let p = b.translation();
+                (b.linvel().length(), [p.x, p.y, p.z], b.mass())
+            })
+            .collect();
+        v.sort_by(|a, b| b.0.total_cmp(&a.0));
+        for (speed, p, m) in v.iter().take(6) {
+            println!(
+                "fast body: {speed:.3} m/s at ({:+.3}, {:+.3}, {:+.3}), {m:.1} kg",
+                p[0], p[1], p[2]
+            );
+        }
+    }
+    // `SOILNODES=1`: the loaded nodes' deficit below their memory pressure, by x bins of 0.25 m.
+    if std::env::var("SOILNODES").is_ok() {
+        for g in sim.soil().map(|s| s.grids()).unwrap_or(&[]) {
+            let mut bins = std::collections::BTreeMap::new();
+            for (i, n) in g.nodes().iter().enumerate().filter(|(_, n)| n.in_contact) {
+                let (x, _) = g.node_xy(i);
+                let e = bins.entry((x / 0.25).floor() as i64).or_insert([0.0; 5]);
+                let d = (n.yield_pressure_pa - n.pressure_pa) / n.yield_pressure_pa.max(1.0);
+                e[0] += n.pressure_pa;
+                e[1] += n.yield_pressure_pa;
+                e[2] += if d > 0.02 { n.pressure_pa } else { 0.0 };
+                e[3] += if d > 0.10 { n.pressure_pa } else { 0.0 };
+                e[4] += 1.0;
+            }
+            for (b, e) in bins {
+                println!(
+                    "x {:+.2}..{:+.2}: {:4} nodes, p {:6.1} kPa mean, memory {:+.1} %, load below memory by >2 % {:.0} %, >10 % {:.0} %",
+                    b as f64 * 0.25,
+                    (b + 1) as f64 * 0.25,
+                    e[4],
+                    1e-3 * e[0] / e[4],
+                    100.0 * (e[1] / e[0] - 1.0),
+                    100.0 * e[2] / e[0],
+                    100.0 * e[3] / e[0]
                 );
             }
         }

@@ -146,7 +146,7 @@ fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() 
                         let rel = soil_r.normal_force_n / r.weight_n - 1.0;
                         let d = &r.diagnostics;
                         println!(
-                            "{v:>20} on {soil:>20}: settled {} at {:.2} s ({:.1} s wall), soil reaction {:+.4} %, pins {:.3} mm, mean sinkage {:.1} mm (z0 {:.1} mm), peak {:.0} kPa",
+                            "{v:>20} on {soil:>20}: settled {} at {:.2} s ({:.1} s wall), soil reaction {:+.4} %, pins {:.3} mm, mean sinkage {:.1} mm (z0 {:.1} mm), peak {:.0} kPa, load below memory {:.1} % (excess {:.1} %)",
                             r.settled,
                             r.settle_sim_s,
                             r.wall_s,
@@ -155,6 +155,8 @@ fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() 
                             1e3 * soil_r.mean_sinkage_m,
                             1e3 * soil_r.uniform_track_sinkage_m.unwrap_or(0.0),
                             1e-3 * soil_r.peak_pressure_pa,
+                            100.0 * soil_r.unloading_load_fraction,
+                            100.0 * soil_r.memory_excess_rel,
                         );
                         if !r.settled || rel.abs() > 0.005 {
                             failures.push(format!("{v} on {soil}: reaction {rel:+.5}, {d:?}"));

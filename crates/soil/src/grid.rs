@@ -99,6 +99,21 @@ impl Default for SoilGridOptions {
     }
 }
 
+/// Relative margin below its memory's pressure at which a loaded node counts as unloading.
+pub const BRANCH_TOL_REL: f64 = 1e-3;
+
+/// The soil's load by branch ([`SoilGrid::branch_loads`]), N.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct BranchLoads {
+    /// Vertical load carried by every loaded node, N.
+    pub total_n: f64,
+    /// The part carried by nodes on their unloading–reloading branch, N.
+    pub unloading_n: f64,
+    /// Over those nodes, the pressure their memory holds minus the pressure they carry, times
+    /// the cell area, N: how much harder the soil was once pressed there.
+    pub memory_excess_n: f64,
+}
+
 /// State of one node, as last computed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct NodeState {
@@ -434,6 +449,24 @@ impl SoilGrid {
     /// Total vertical force the soil carried in the last step, N.
     pub fn total_normal_force_n(&self) -> f64 {
         self.nodes.iter().map(|n| n.pressure_pa).sum::<f64>() * self.cell_area_m2()
+    }
+    /// How the load the soil carried in the last step divides between the nodes on their virgin
+    /// loading branch and the nodes on their elastic unloading–reloading branch (below their
+    /// memory), and how far the latter stand below the pressure their memory holds.
+    pub fn branch_loads(&self) -> BranchLoads {
+        let area = self.cell_area_m2();
+        let mut b = BranchLoads::default();
+        for n in self.nodes.iter().filter(|n| n.in_contact) {
+            let load = n.pressure_pa * area;
+            b.total_n += load;
+            // A node at its memory is on the loading branch; one held below it carries less than
+            // the pressure its memory holds (`BRANCH_TOL_REL` absorbs rounding at rest).
+            if n.pressure_pa < (1.0 - BRANCH_TOL_REL) * n.yield_pressure_pa {
+                b.unloading_n += load;
+                b.memory_excess_n += (n.yield_pressure_pa - n.pressure_pa) * area;
+            }
+        }
+        b
     }
     /// Indices of the nodes whose centres lie in `region`.
     pub fn nodes_in(&self, region: &XyBounds) -> Vec<usize> {

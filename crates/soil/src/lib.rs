@@ -51,8 +51,8 @@ mod shape;
 pub mod soil;
 
 pub use grid::{
-    BekkerWidth, BodyForce, BodyQuery, ContactPatch, NodeContact, NodeState, ShearRule, SoilError,
-    SoilGrid, SoilGridOptions, SoilPatch,
+    BRANCH_TOL_REL, BekkerWidth, BodyForce, BodyQuery, BranchLoads, ContactPatch, NodeContact,
+    NodeState, ShearRule, SoilError, SoilGrid, SoilGridOptions, SoilPatch,
 };
 pub use shape::{
     ContactShape, Cylinder, FlatPlate, HeightField, OrientedBox, RigidMotion, XyBounds,

@@ -372,3 +372,49 @@ fn a_wheels_bounds_below_the_surface_hold_all_of_it_below() {
     let b = high.xy_bounds_below(0.0);
     assert!(b.x_min > b.x_max && b.y_min > b.y_max);
 }
+
+/// The load by branch, against Bekker's law and the elastic unloading line by hand: a plate
+/// pressed to 20 mm loads every node on its virgin branch; lifted by 0.1 mm every node is on its
+/// unloading line at `p_m − K_e·Δz`, and the memory's excess is `K_e·Δz·A`.
+#[test]
+fn branch_loads_split_virgin_from_unloaded_nodes() {
+    let p = patch("sandy_loam_lll_15", 1.0, 1.0, 0.05);
+    let mut grid = SoilGrid::new(&p).unwrap();
+    let bounds = XyBounds {
+        x_min: -0.2,
+        x_max: 0.2,
+        y_min: -0.2,
+        y_max: 0.2,
+    };
+    let rest = RigidMotion::at_rest(Point3::origin());
+    let press = |grid: &mut SoilGrid, z_m: f64| {
+        let plate = FlatPlate { bounds, z_m };
+        grid.step(
+            1e-3,
+            &[BodyQuery {
+                shape: &plate,
+                motion: rest,
+            }],
+        );
+    };
+    press(&mut grid, -0.020);
+    let b = grid.branch_loads();
+    let area = 0.4 * 0.4; // 64 cells of 0.05 m
+    let b_m = grid.patches()[0].bekker_width_m;
+    let p_m = p.soil.bekker_pressure_pa(b_m, 0.020);
+    assert!((b.total_n / (p_m * area) - 1.0).abs() < 1e-9, "{b:?}");
+    assert_eq!(b.unloading_n, 0.0);
+    assert_eq!(b.memory_excess_n, 0.0);
+
+    press(&mut grid, -0.0199);
+    let b = grid.branch_loads();
+    let ke = p.soil.unloading_stiffness_pa_per_m;
+    let p_now = p_m - ke * 1e-4;
+    assert!(p_now > 0.0);
+    assert!((b.total_n / (p_now * area) - 1.0).abs() < 1e-9, "{b:?}");
+    assert!((b.unloading_n / b.total_n - 1.0).abs() < 1e-12);
+    assert!(
+        (b.memory_excess_n / (ke * 1e-4 * area) - 1.0).abs() < 1e-9,
+        "{b:?}"
+    );
+}

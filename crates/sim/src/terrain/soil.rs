@@ -617,6 +617,12 @@ pub struct SoilReport {
     pub shoe_pressure_pa: PerSide<Vec<f64>>,
     /// Largest node pressure under each shoe (wheel), Pa.
     pub shoe_peak_pressure_pa: PerSide<Vec<f64>>,
+    /// Fraction of the soil's load carried by nodes on their unloading–reloading branch (below
+    /// the pressure their memory holds): the ratchet the loading path left.
+    pub unloading_load_fraction: f64,
+    /// Over those nodes, the memory's pressure minus the present one, as a fraction of the soil's
+    /// load: how much harder than now the soil was once pressed.
+    pub memory_excess_rel: f64,
 }
 
 /// What the soil report needs of the vehicle.
@@ -671,6 +677,21 @@ impl SoilContact {
             lists[2][k].push(s.peak_pressure_pa);
         }
         let [[zl, zr], [pl, pr], [ql, qr]] = lists;
+        let branches = self.grids.iter().map(|g| g.branch_loads()).fold(
+            tracksim_soil::BranchLoads::default(),
+            |a, b| tracksim_soil::BranchLoads {
+                total_n: a.total_n + b.total_n,
+                unloading_n: a.unloading_n + b.unloading_n,
+                memory_excess_n: a.memory_excess_n + b.memory_excess_n,
+            },
+        );
+        let of_total = |x: f64| {
+            if branches.total_n > 0.0 {
+                x / branches.total_n
+            } else {
+                0.0
+            }
+        };
         let (rowland, z0, length) = match v.track {
             Some(t) => {
                 let w = v.weight_n;
@@ -723,6 +744,8 @@ impl SoilContact {
                 left: ql,
                 right: qr,
             },
+            unloading_load_fraction: of_total(branches.unloading_n),
+            memory_excess_rel: of_total(branches.memory_excess_n),
         }
     }
 }
