@@ -3,7 +3,7 @@ use tracksim_scene::{Side, Station, Vehicle};
 use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
 
 use crate::StaticsError;
-use crate::pose::{HullPose, contact_angle};
+use crate::pose::{HullPose, contact_angle_at};
 use crate::stiffness;
 
 /// One station at equilibrium.
@@ -98,16 +98,28 @@ fn unsprung_at_wheel_n(st: &Station) -> f64 {
 /// `T(β) + (Q − m_w·g)·∂z_w/∂β − m_a·g·∂z_a/∂β = 0`. On a level hull this is eq (7) plus the unsprung
 /// weight: `Q = T/(b·cos β) + m_w·g + m_a·g·l_a/b`.
 pub fn station_load(st: &Station, pose: &HullPose) -> Result<StationLoad, StaticsError> {
-    let beta = contact_angle(st, pose).ok_or_else(|| StaticsError::CannotReachGround {
-        station: st.label(),
-        key: st.key.clone(),
-        detail: format!(
-            "hull origin at {:.3} m, pitch {:.2}°, roll {:.2}°",
-            pose.clearance_m,
-            pose.pitch_rad.to_degrees(),
-            pose.roll_rad.to_degrees()
-        ),
-    })?;
+    station_load_at(st, pose, 0.0)
+}
+
+/// [`station_load`] with the wheel on a support at world height `support_z_m` (below 0 for a
+/// wheel sunk into soil); the contact point is on that support.
+pub fn station_load_at(
+    st: &Station,
+    pose: &HullPose,
+    support_z_m: f64,
+) -> Result<StationLoad, StaticsError> {
+    let beta =
+        contact_angle_at(st, pose, support_z_m).ok_or_else(|| StaticsError::CannotReachGround {
+            station: st.label(),
+            key: st.key.clone(),
+            detail: format!(
+                "hull origin at {:.3} m, pitch {:.2}°, roll {:.2}°, support at {:.4} m",
+                pose.clearance_m,
+                pose.pitch_rad.to_degrees(),
+                pose.roll_rad.to_degrees(),
+                support_z_m
+            ),
+        })?;
     let rot = pose.rotation();
     let dz_dbeta = st.arm.length_m * (rot * st.arm_direction_slope(beta)).z;
     let torque = st.spring.torque_nm(beta);

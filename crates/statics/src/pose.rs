@@ -40,6 +40,13 @@ impl HullPose {
 /// Closed form: the wheel centre's world height is `A·cos β + B·sin β + C`, set equal to the wheel
 /// radius; of the two roots the one with the wheel below the pivot (|β| ≤ 90°) is taken.
 pub fn contact_angle(station: &Station, pose: &HullPose) -> Option<f64> {
+    contact_angle_at(station, pose, 0.0)
+}
+
+/// [`contact_angle`] on a support at world height `support_z_m` instead of the ground at 0: the
+/// arm angle that puts the wheel centre one wheel radius above it (the support is below the
+/// ground for a wheel sunk into soil: [`crate::bekker_track`]).
+pub fn contact_angle_at(station: &Station, pose: &HullPose, support_z_m: f64) -> Option<f64> {
     let r = pose.rotation();
     let row = r.matrix().row(2);
     let (r3x, r3y, r3z) = (row[0], row[1], row[2]);
@@ -48,8 +55,11 @@ pub fn contact_angle(station: &Station, pose: &HullPose) -> Option<f64> {
     let p = station.pivot_m;
     let a = r3x * b * d;
     let bb = -r3z * b;
-    let k =
-        station.wheel.radius_m - pose.clearance_m - r3x * p.x - r3y * station.wheel_y_m - r3z * p.z;
+    let k = station.wheel.radius_m + support_z_m
+        - pose.clearance_m
+        - r3x * p.x
+        - r3y * station.wheel_y_m
+        - r3z * p.z;
     let r0 = a.hypot(bb);
     let c = k / r0;
     if !(-1.0..=1.0).contains(&c) {

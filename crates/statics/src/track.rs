@@ -1098,7 +1098,7 @@ impl Balance {
 /// The ground push under a wheel from its arm's virtual work in β with the strands' force
 /// `strand` (hull x, z) on the wheel:
 /// `T(β) + F_s·∂p_w/∂β + (Q_g − m_w·g)·∂z_w/∂β − m_a·g·∂z_a/∂β = 0`.
-fn ground_push(st: &Station, beta: f64, strand: Vector2<f64>, pose: &HullPose) -> f64 {
+pub(crate) fn ground_push(st: &Station, beta: f64, strand: Vector2<f64>, pose: &HullPose) -> f64 {
     let slope = st.arm_direction_slope(beta);
     let b = st.arm.length_m;
     let dz_dbeta = b * (pose.rotation() * slope).z;

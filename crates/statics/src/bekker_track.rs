@@ -1,0 +1,1169 @@
+//! An independent 2D reference for a tracked vehicle at rest on Bekker soil (issue 21, item 2), in
+//! the spirit of Wong's NTVPM. It shares no code with the simulation (`tracksim-sim`) or the soil
+//! grid: from `tracksim-soil` it takes only the parameters and Bekker's law
+//! ([`Soil::bekker_pressure_pa`], [`Soil::bekker_modulus`]).
+//!
+//! # Model
+//!
+//! - **The ground run of each side is a chain of rigid flat shoes** at the track's pitch along
+//!   world x, each with the grid's footprint `pad_length_m × width_m` and the grid's Bekker width
+//!   `b = width_m`, carrying a uniform Bekker pressure `p = (k_c/b + k_φ)·zₖⁿ` at its sinkage `zₖ`
+//!   (the depth of its ground face below the undisturbed surface). **Loading branch only**: the
+//!   reference loads the soil monotonically from its undisturbed surface, so no node unloads and no
+//!   `K_e` branch is needed. The shoes translate vertically and stay level (small slopes); their
+//!   horizontal positions are fixed at rest.
+//! - **Which shoes**: the grid lies on the statics with the track's ground run, between the
+//!   contact points of the side's end road wheels on rigid ground (span `L`): shoes at the pitch,
+//!   centred on its midpoint and shifted by [`SoilTrackOptions::shoe_offset_m`] (the chain's
+//!   phase: pass the simulation's to compare shoe by shoe), every shoe whose centre lies within one
+//!   pitch beyond each end wheel's contact, so that each end wheel has a shoe on either side of its
+//!   centre. Together they weigh what the statics with the track put on the ground
+//!   (`ground_run_weight_n`), shared equally, so that the loop's weight is counted once.
+//! - **Tension**: the chain carries a horizontal tension `H`, constant along it (no shear, at
+//!   rest). Shoe `k`'s vertical balance:
+//!   `A·p(zₖ) + H·[(zₖ − zₖ₋₁)/Δx₋ + (zₖ − zₖ₊₁)/Δx₊] = wₖ + λₖ`, with `wₖ` its weight and `λₖ`
+//!   the push of a road wheel. `H` is the statics with the track's ground-run tension (the mean of
+//!   its two ends), or, given by the caller, the statics with the track is solved with that
+//!   tension at both strands of both sprockets ([`solve_with_track_tensions`]) and its ground-run
+//!   tension used.
+//! - **End conditions** (the choice): the chain leaves the ground run round the end road wheels
+//!   ([`Wrap`]): a shoe beyond an end wheel's centre, within its radius, is wrapped on it, held on
+//!   its circle (`zₖ = s − (R − √(R² − δ²))`, its reaction on the wheel of either sign); the last
+//!   shoe has one neighbour, and the rest of the wrap and the strand act on the wheel only, with
+//!   the statics with the track's strand force on it (wrap weight, strand pull along the statics'
+//!   strand direction at its tension, and the ground run's pull). So the strands' directions and
+//!   tensions are those of the statics with the track; the strands' shoes beyond the wrap do not
+//!   touch the soil.
+//! - **Road wheels** are rigid circles of radius `R`; the pad bottom directly under a wheel lies
+//!   `R + thickness` (steel pad + rubber pad) below its centre, as in the statics with the track.
+//!   The wheel's sinkage `s` is the depth of that point. A level shoe whose wheel path spans
+//!   `[xₖ ± pad_length/2]` cannot be above the wheel's circle: `zₖ ≥ s − (R − √(R² − δ²))`, `δ` the
+//!   horizontal distance from the wheel centre to the nearest point of the span (each shoe checks
+//!   its nearest wheel); with `λₖ ≥ 0` and `λₖ·gap = 0` (complementarity). A wheel over the gap
+//!   between two pads rests on their ends and sits up to `R − √(R² − δ²)` lower than on a pad (0.74
+//!   mm on the M113): the chain's phase moves the peak pressures (below).
+//! - **Suspension**: each wheel's push on the chain is its arm's ground push at the arm angle that
+//!   puts its centre where the sinkage `s` says ([`crate::contact_angle_at`] with a support at
+//!   world height `−s`), from the arm's virtual work with the strands' force on the wheel (the
+//!   statics with the track's `ground_push`); its load is that push plus the strands' vertical.
+//! - **Hull**: heave, pitch and roll by the bare statics' Newton, with the weights (hull, arms,
+//!   wheels, sprockets, idlers, rollers) and the track's forces on the sprockets (and the brake's
+//!   couple), idlers, rollers and on the wheels' strands: **those forces are the statics with the
+//!   track's, held fixed in the world frame** (the soil moves the hull by centimetres and the arms
+//!   by about a degree; the loop's geometry is not re-solved). Both sides are solved; on a
+//!   symmetric vehicle the roll comes out 0.
+//!
+//! Per evaluation of a hull pose, each side is an inner problem: for given wheel sinkages the
+//! shoes minimise the convex energy `Σ A·k·zₖⁿ⁺¹/(n+1) − wₖ·zₖ + Σ H·(zₖ₊₁ − zₖ)²/(2Δx)` under the
+//! wheels' bounds (a projected Newton on the tridiagonal Hessian, Armijo line search), which gives
+//! each wheel's reaction `Σλₖ`; Newton on the wheel sinkages (finite-difference Jacobian, line
+//! search) then makes every reaction equal the wheel's push from its arm. Non-finite values never
+//! count as converged.
+//!
+//! Not modelled: unloading (`K_e`; the load is monotonic), shear and the soil's horizontal force,
+//! the shoes' pitch under a wheel (each stays level, so a wheel on a pad's end loads the whole pad
+//! evenly), the strand's shoes beyond the wrap touching the soil, bulldozing, the loop's geometry
+//! at the sunk pose (the track's forces are the rigid-ground ones).
+//!
+//! Measured (tests `crates/statics/tests/bekker_track.rs`): the plate and the uniformly loaded
+//! chain within 1e-12 of `(W/(A·k))^(1/n)`; the wheel on a Winkler belt within 1.3e-5 of its closed
+//! form; the soil carries the shipped vehicles' weight to 3e-11. The chain's phase matters: in
+//! quarter-pitch steps of [`SoilTrackOptions::shoe_offset_m`] the M113 on sandy loam gives a mean
+//! sinkage of 31.8–34.3 mm, a peak shoe pressure of 190–211 kPa and a pitch of −0.34…+0.12°; the
+//! paper vehicle 17.0–17.9 mm, 150–158 kPa. One solve takes about 0.2–0.3 s (release).
+
+use nalgebra::{Vector2, Vector3};
+use tracksim_scene::{Scene, Side, Station, Vehicle};
+use tracksim_soil::Soil;
+use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
+
+use crate::equilibrium::{PoseResidual, check_station, newton, pose_of};
+use crate::pose::HullPose;
+use crate::track::{TrackEquilibrium, ground_push};
+use crate::{
+    PerSideStrandTensions, StaticsError, StrandTensions, solve_with_track,
+    solve_with_track_tensions, station_load_at,
+};
+
+/// The model's name, as [`SoilTrackEquilibrium::model`] reports it.
+pub const MODEL: &str = "bekker-track-2d: per side a tensioned chain of rigid level shoes on Bekker loading (b = track width, pad footprint), rigid road wheels on their arms' spring laws, hull heave/pitch/roll; track forces on the running gear from the statics with the track";
+
+/// One side's ground run: the shoes, the soil's footprint and the tension.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroundRun {
+    /// Shoe centres along the ground, increasing or decreasing but monotonic, m.
+    pub shoe_x_m: Vec<f64>,
+    /// Each shoe's weight on the soil, N.
+    pub shoe_weight_n: Vec<f64>,
+    /// Length of a shoe's ground face (and wheel path) along the track, m.
+    pub pad_length_m: f64,
+    /// Width of a shoe's ground face, the Bekker width `b`, m.
+    pub width_m: f64,
+    /// Horizontal tension of the chain, N (0: the shoes are independent).
+    pub tension_n: f64,
+}
+
+/// A rigid road wheel over the ground run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunWheel {
+    /// Radius of the wheel's circle (on the shoes' wheel path), m. The wheel's sinkage `s` is the
+    /// depth of the pad bottom directly under its centre; where that puts the centre (radius plus
+    /// the track's thickness above it) is the wheel's law's business.
+    pub radius_m: f64,
+    /// Whether the chain wraps this wheel at an end of the run.
+    pub wrap: Wrap,
+}
+
+/// Where the chain leaves the ground run round an end wheel: the shoes beyond the wheel's centre
+/// on that side (within its radius) are wrapped on it, held on its circle by the strand's pull
+/// (their reaction on the wheel may have either sign); the others only cannot be above it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Wrap {
+    /// An inner wheel.
+    #[default]
+    None,
+    /// The run's end towards +x (the front).
+    TowardsPlusX,
+    /// The run's end towards −x (the rear).
+    TowardsMinusX,
+}
+
+/// What a wheel does at a given sinkage: its push on the chain and where it is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WheelState {
+    /// Downward push on the shoes, N.
+    pub load_n: f64,
+    /// Centre's position along the ground, m.
+    pub x_m: f64,
+}
+
+/// The ground run at equilibrium with its wheels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroundRunSolution {
+    /// Per shoe, depth of the ground face below the undisturbed surface, m.
+    pub shoe_sinkage_m: Vec<f64>,
+    /// Per shoe, Bekker pressure on its ground face, Pa.
+    pub shoe_pressure_pa: Vec<f64>,
+    /// Per wheel, depth of the pad bottom under its centre (see [`RunWheel`]), m.
+    pub wheel_sinkage_m: Vec<f64>,
+    /// Per wheel, its push on the chain (= the shoes' reaction), N.
+    pub wheel_load_n: Vec<f64>,
+    /// Per wheel, its centre along the ground, m.
+    pub wheel_x_m: Vec<f64>,
+    /// Newton iterations on the wheel sinkages.
+    pub iterations: usize,
+}
+
+impl GroundRunSolution {
+    /// Sum of the soil's vertical force on the shoes, N.
+    pub fn soil_force_n(&self, run: &GroundRun) -> f64 {
+        let area = run.pad_length_m * run.width_m;
+        self.shoe_pressure_pa.iter().map(|p| p * area).sum()
+    }
+}
+
+fn invalid(what: impl Into<String>) -> StaticsError {
+    StaticsError::NoEquilibrium(format!("bekker_track: {}", what.into()))
+}
+
+fn check_soil(soil: &Soil) -> Result<(), StaticsError> {
+    soil.check().map_err(|e| invalid(e.to_string()))
+}
+
+/// The chain's data for the inner solve.
+struct Chain<'a> {
+    run: &'a GroundRun,
+    area: f64,
+    modulus: f64,
+    n: f64,
+    /// `H/Δx` between shoe `k` and `k + 1`.
+    link: Vec<f64>,
+    /// Force scale for the tolerances, N.
+    scale: f64,
+    /// Sinkage scale: the whole load spread uniformly over the shoes, m.
+    z_scale: f64,
+}
+
+impl<'a> Chain<'a> {
+    fn new(run: &'a GroundRun, soil: &Soil, extra_load_n: f64) -> Result<Chain<'a>, StaticsError> {
+        check_soil(soil)?;
+        let n_shoes = run.shoe_x_m.len();
+        if n_shoes == 0 || run.shoe_weight_n.len() != n_shoes {
+            return Err(invalid(format!(
+                "the ground run needs shoes and one weight per shoe ({} positions, {} weights)",
+                n_shoes,
+                run.shoe_weight_n.len()
+            )));
+        }
+        let finite = |v: f64| v.is_finite();
+        let positive = |v: f64| finite(v) && v > 0.0;
+        let valid = positive(run.pad_length_m)
+            && positive(run.width_m)
+            && finite(run.tension_n)
+            && run.tension_n >= 0.0
+            && run.shoe_x_m.iter().all(|&x| finite(x))
+            && run.shoe_weight_n.iter().all(|&w| finite(w) && w >= 0.0);
+        if !valid {
+            return Err(invalid(format!(
+                "the ground run's pad length ({}) and width ({}) must be positive, its tension ({}) and shoe weights non-negative, all finite",
+                run.pad_length_m, run.width_m, run.tension_n
+            )));
+        }
+        let link: Vec<f64> = run
+            .shoe_x_m
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .map(|dx| run.tension_n / dx)
+            .collect();
+        if link.iter().any(|l| !l.is_finite()) {
+            return Err(invalid("two shoes of the ground run share a position"));
+        }
+        let weight: f64 = run.shoe_weight_n.iter().sum();
+        let (area, modulus) = (
+            run.pad_length_m * run.width_m,
+            soil.bekker_modulus(run.width_m),
+        );
+        let scale = (weight + extra_load_n).max(1.0);
+        Ok(Chain {
+            run,
+            area,
+            modulus,
+            n: soil.n,
+            link,
+            scale,
+            z_scale: (scale / (n_shoes as f64 * area * modulus))
+                .powf(1.0 / soil.n)
+                .max(1e-6),
+        })
+    }
+
+    fn len(&self) -> usize {
+        self.run.shoe_x_m.len()
+    }
+
+    /// Soil force on a shoe at sinkage `z`, N.
+    fn soil_force(&self, z: f64) -> f64 {
+        self.area * self.modulus * z.max(0.0).powf(self.n)
+    }
+
+    /// Energy of the shoes at sinkages `z`.
+    fn energy(&self, z: &[f64]) -> f64 {
+        let mut e = 0.0;
+        for (k, &zk) in z.iter().enumerate() {
+            e += self.area * self.modulus * zk.max(0.0).powf(self.n + 1.0) / (self.n + 1.0)
+                - self.run.shoe_weight_n[k] * zk;
+        }
+        for (k, l) in self.link.iter().enumerate() {
+            e += 0.5 * l * (z[k + 1] - z[k]).powi(2);
+        }
+        e
+    }
+
+    /// The energy's gradient: each shoe's upward force less its weight (soil, tension), N.
+    fn gradient(&self, z: &[f64]) -> Vec<f64> {
+        let mut g: Vec<f64> = z
+            .iter()
+            .enumerate()
+            .map(|(k, &zk)| self.soil_force(zk) - self.run.shoe_weight_n[k])
+            .collect();
+        for (k, l) in self.link.iter().enumerate() {
+            let f = l * (z[k + 1] - z[k]);
+            g[k] -= f;
+            g[k + 1] += f;
+        }
+        g
+    }
+
+    /// Soil stiffness of a shoe at `z` for Newton's step; at and above the surface (where it is 0,
+    /// or infinite just below for `n` < 1) that at the run's uniform sinkage `z_s`, N/m.
+    fn soil_stiffness(&self, z: f64) -> f64 {
+        let at = if z > 0.0 { z } else { self.z_scale };
+        self.area * self.modulus * self.n * at.powf(self.n - 1.0)
+    }
+
+    /// The shoes' sinkages under the lower bounds `lb` (`−∞`: free), the `fixed` ones held at
+    /// theirs, from `start`: projected Newton. Returns the sinkages and the gradient there (at a
+    /// bound, the wheel's push).
+    fn shoes(
+        &self,
+        lb: &[f64],
+        fixed: &[bool],
+        start: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>), StaticsError> {
+        let m = self.len();
+        let tol = 1e-13 * self.scale;
+        let mut z: Vec<f64> = (0..m)
+            .map(|k| if fixed[k] { lb[k] } else { start[k].max(lb[k]) })
+            .collect();
+        let at_bound =
+            |z: &[f64], k: usize| fixed[k] || z[k] <= lb[k] + 1e-15 * (1.0 + lb[k].abs());
+        let mut e0 = self.energy(&z);
+        let (mut best, mut stall) = (f64::INFINITY, 0);
+        for _ in 0..300 {
+            let g = self.gradient(&z);
+            let active: Vec<bool> = (0..m)
+                .map(|k| fixed[k] || (at_bound(&z, k) && g[k] > 0.0))
+                .collect();
+            let pg = (0..m)
+                .map(|k| if active[k] { 0.0 } else { g[k].abs() })
+                .fold(0.0, f64::max);
+            if !pg.is_finite() || !e0.is_finite() {
+                return Err(invalid("the shoes' balance became non-finite"));
+            }
+            // Rounding floor: the largest single force in a shoe's balance, to 1e-14.
+            let floor = (0..m)
+                .map(|k| {
+                    let mut f = self.soil_force(z[k]) + self.run.shoe_weight_n[k];
+                    if k > 0 {
+                        f += (self.link[k - 1] * (z[k] - z[k - 1])).abs();
+                    }
+                    if k + 1 < m {
+                        f += (self.link[k] * (z[k + 1] - z[k])).abs();
+                    }
+                    f
+                })
+                .fold(0.0, f64::max);
+            let tol = tol.max(1e-14 * floor);
+            if pg <= tol {
+                return Ok((z, g));
+            }
+            if pg < best {
+                best = pg;
+                stall = 0;
+            } else {
+                stall += 1;
+                if stall >= 5 && pg <= 1e3 * tol {
+                    return Ok((z, g));
+                }
+            }
+            // Tridiagonal Newton system on the free shoes (active rows: identity, step 0).
+            let mut diag = vec![0.0; m];
+            let mut off = vec![0.0; m.saturating_sub(1)];
+            let mut rhs = vec![0.0; m];
+            for k in 0..m {
+                if active[k] {
+                    diag[k] = 1.0;
+                    continue;
+                }
+                diag[k] = self.soil_stiffness(z[k]);
+                if k > 0 {
+                    diag[k] += self.link[k - 1];
+                }
+                if k + 1 < m {
+                    diag[k] += self.link[k];
+                }
+                rhs[k] = -g[k];
+            }
+            for k in 0..m.saturating_sub(1) {
+                if !active[k] && !active[k + 1] {
+                    off[k] = -self.link[k];
+                }
+            }
+            let dz = thomas(&diag, &off, &rhs);
+            let mut alpha = 1.0;
+            loop {
+                let trial: Vec<f64> = (0..m).map(|k| (z[k] + alpha * dz[k]).max(lb[k])).collect();
+                let e1 = self.energy(&trial);
+                let descent: f64 = (0..m).map(|k| g[k] * (trial[k] - z[k])).sum();
+                let pg1 = {
+                    let g1 = self.gradient(&trial);
+                    (0..m)
+                        .map(|k| {
+                            if fixed[k] || (at_bound(&trial, k) && g1[k] > 0.0) {
+                                0.0
+                            } else {
+                                g1[k].abs()
+                            }
+                        })
+                        .fold(0.0, f64::max)
+                };
+                // Armijo on the energy, or (near the solution, where the energy's rounding hides
+                // the decrease) a smaller projected gradient.
+                if e1.is_finite() && (e1 <= e0 + 1e-4 * descent || (pg1 < 0.5 * pg && alpha == 1.0))
+                {
+                    z = trial;
+                    e0 = e1;
+                    break;
+                }
+                alpha *= 0.5;
+                if alpha < 1e-14 {
+                    if pg <= 1e3 * tol {
+                        return Ok((z.clone(), g));
+                    }
+                    return Err(invalid(format!(
+                        "the shoes' balance did not converge (residual {pg:.3e} N)"
+                    )));
+                }
+            }
+        }
+        Err(invalid(
+            "the shoes' balance did not converge in 300 iterations",
+        ))
+    }
+}
+
+/// Solve a tridiagonal system (diagonal `d`, symmetric off-diagonal `o`) by the Thomas algorithm.
+fn thomas(d: &[f64], o: &[f64], r: &[f64]) -> Vec<f64> {
+    let m = d.len();
+    let mut c = vec![0.0; m];
+    let mut y = vec![0.0; m];
+    let mut piv = d[0];
+    y[0] = r[0] / piv;
+    for k in 1..m {
+        c[k - 1] = o[k - 1] / piv;
+        piv = d[k] - o[k - 1] * c[k - 1];
+        y[k] = (r[k] - o[k - 1] * y[k - 1]) / piv;
+    }
+    for k in (0..m - 1).rev() {
+        y[k] -= c[k] * y[k + 1];
+    }
+    y
+}
+
+/// The shoes' bounds from the wheels at sinkages `s` and positions `x`: each shoe under its
+/// nearest wheel's circle; the wheel each shoe is bounded by; whether it is held on the circle (a
+/// shoe beyond a wheel that the chain wraps, [`Wrap`]).
+fn bounds(
+    run: &GroundRun,
+    wheels: &[RunWheel],
+    s: &[f64],
+    x: &[f64],
+) -> (Vec<f64>, Vec<Option<usize>>, Vec<bool>) {
+    let half = 0.5 * run.pad_length_m;
+    let mut lb = Vec::with_capacity(run.shoe_x_m.len());
+    let mut owner = Vec::with_capacity(run.shoe_x_m.len());
+    let mut fixed = Vec::with_capacity(run.shoe_x_m.len());
+    for &xs in &run.shoe_x_m {
+        let near =
+            (0..wheels.len()).min_by(|&a, &b| (xs - x[a]).abs().total_cmp(&(xs - x[b]).abs()));
+        let (l, o, f) = match near {
+            Some(w) => {
+                let r = wheels[w].radius_m;
+                let delta = ((xs - x[w]).abs() - half).max(0.0);
+                let beyond = match wheels[w].wrap {
+                    Wrap::None => false,
+                    Wrap::TowardsPlusX => xs > x[w],
+                    Wrap::TowardsMinusX => xs < x[w],
+                };
+                if delta < r {
+                    (s[w] - (r - (r * r - delta * delta).sqrt()), Some(w), beyond)
+                } else {
+                    (f64::NEG_INFINITY, None, false)
+                }
+            }
+            None => (f64::NEG_INFINITY, None, false),
+        };
+        lb.push(l);
+        owner.push(o);
+        fixed.push(f);
+    }
+    (lb, owner, fixed)
+}
+
+/// The wheels' relative reaction residuals, the shoes' sinkages and the wheels' states.
+type RunEvaluation = (Vec<f64>, Vec<f64>, Vec<WheelState>);
+
+/// Solve one ground run with its wheels: the shoes' sinkages, each wheel's sinkage such that the
+/// chain's reaction equals `law(w, s).load_n`, the wheel's push at sinkage `s` (which may also move
+/// the wheel along the ground, `law(w, s).x_m`). With no wheels the shoes carry their own weights.
+pub fn solve_ground_run(
+    run: &GroundRun,
+    soil: &Soil,
+    wheels: &[RunWheel],
+    law: impl Fn(usize, f64) -> Result<WheelState, StaticsError>,
+) -> Result<GroundRunSolution, StaticsError> {
+    for w in wheels {
+        if !(w.radius_m.is_finite() && w.radius_m > 0.0) {
+            return Err(invalid(format!(
+                "a wheel's radius must be positive and finite, got {}",
+                w.radius_m
+            )));
+        }
+    }
+    let nw = wheels.len();
+    let state = |w: usize, s: f64| -> Result<WheelState, StaticsError> {
+        let st = law(w, s)?;
+        if !(st.load_n.is_finite() && st.x_m.is_finite()) {
+            return Err(invalid(format!(
+                "wheel {} has a non-finite load or position at sinkage {s}",
+                w + 1
+            )));
+        }
+        Ok(st)
+    };
+    let states0: Vec<WheelState> = (0..nw).map(|w| state(w, 0.0)).collect::<Result<_, _>>()?;
+    let chain = Chain::new(run, soil, states0.iter().map(|s| s.load_n.abs()).sum())?;
+    let m = chain.len();
+    // The shoes start each on its own weight.
+    let start: Vec<f64> = run
+        .shoe_weight_n
+        .iter()
+        .map(|w| (w / (chain.area * chain.modulus)).powf(1.0 / chain.n))
+        .collect();
+    if nw == 0 {
+        let (z, _) = chain.shoes(&vec![f64::NEG_INFINITY; m], &vec![false; m], &start)?;
+        return Ok(finish_run(&chain, z, vec![], vec![], 0));
+    }
+    // The reaction residual of every wheel at sinkages `s`, with the shoes.
+    let evaluate = |s: &[f64], start: &[f64]| -> Result<RunEvaluation, StaticsError> {
+        let states: Vec<WheelState> = (0..nw).map(|w| state(w, s[w])).collect::<Result<_, _>>()?;
+        let x: Vec<f64> = states.iter().map(|s| s.x_m).collect();
+        let (lb, owner, fixed) = bounds(run, wheels, s, &x);
+        let (z, g) = chain.shoes(&lb, &fixed, start)?;
+        let mut reaction = vec![0.0; nw];
+        for k in 0..m {
+            if let Some(w) = owner[k] {
+                reaction[w] += g[k];
+            }
+        }
+        let r: Vec<f64> = (0..nw)
+            .map(|w| (reaction[w] - states[w].load_n) / chain.scale)
+            .collect();
+        Ok((r, z, states))
+    };
+    // Start: every wheel at the one sinkage at which the whole run, sunk uniformly, carries its
+    // weight and the wheels' pushes there (bisection; a sinkage the wheels cannot reach counts as
+    // too deep).
+    let weight: f64 = run.shoe_weight_n.iter().sum();
+    let excess = |u: f64| -> Option<f64> {
+        let pushes: Result<Vec<WheelState>, _> = (0..nw).map(|w| state(w, u)).collect();
+        pushes.ok().map(|p| {
+            m as f64 * chain.soil_force(u) - weight - p.iter().map(|s| s.load_n).sum::<f64>()
+        })
+    };
+    let total0 = states0.iter().map(|st| st.load_n.max(0.0)).sum::<f64>() + weight;
+    let (mut lo, mut hi) = (
+        0.0,
+        (total0 / (m as f64 * chain.area * chain.modulus)).powf(1.0 / chain.n),
+    );
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        match excess(mid) {
+            Some(e) if e < 0.0 => lo = mid,
+            _ => hi = mid,
+        }
+        if hi - lo <= 1e-12 * hi {
+            break;
+        }
+    }
+    let mut s: Vec<f64> = vec![lo; nw];
+    let (mut r, mut z, mut states) = evaluate(&s, &start)?;
+    let tol = 1e-11;
+    let mut iterations = 0;
+    let norm = |r: &[f64]| r.iter().map(|v| v * v).sum::<f64>().sqrt();
+    while r.iter().map(|v| v.abs()).fold(0.0, f64::max) > tol {
+        if iterations == 100 {
+            return Err(invalid(format!(
+                "the wheels on the ground run did not converge (residual {:.3e})",
+                norm(&r)
+            )));
+        }
+        iterations += 1;
+        let mut jac = nalgebra::DMatrix::zeros(nw, nw);
+        for j in 0..nw {
+            let h = 1e-7 * s[j].abs().max(1e-4);
+            let mut sp = s.clone();
+            sp[j] += h;
+            let (rp, _, _) = evaluate(&sp, &z)?;
+            for i in 0..nw {
+                jac[(i, j)] = (rp[i] - r[i]) / h;
+            }
+        }
+        let rv = nalgebra::DVector::from_column_slice(&r);
+        let ds = match jac.clone().lu().solve(&(-&rv)) {
+            Some(ds) if ds.iter().all(|v| v.is_finite()) => ds,
+            _ => {
+                // A wheel clear of the chain (no reaction, a dead load) makes the Jacobian
+                // singular: press the wheels that push more than the chain holds deeper.
+                let trial: Vec<f64> = (0..nw)
+                    .map(|w| {
+                        if r[w] < 0.0 {
+                            s[w] + s[w].abs().max(1e-3)
+                        } else {
+                            s[w]
+                        }
+                    })
+                    .collect();
+                let (rt, zt, st) = evaluate(&trial, &z)?;
+                (s, r, z, states) = (trial, rt, zt, st);
+                continue;
+            }
+        };
+        let n0 = norm(&r);
+        let mut alpha = 1.0;
+        loop {
+            let trial: Vec<f64> = (0..nw).map(|w| s[w] + alpha * ds[w]).collect();
+            if let Ok((rt, zt, st)) = evaluate(&trial, &z)
+                && norm(&rt) < (1.0 - 1e-4 * alpha) * n0
+            {
+                s = trial;
+                r = rt;
+                z = zt;
+                states = st;
+                break;
+            }
+            alpha *= 0.5;
+            if alpha < 1e-10 {
+                if n0 < 1e3 * tol {
+                    return Ok(finish_run(&chain, z, s, states, iterations));
+                }
+                // No descent (a kink of the contact set inside a difference step): one sweep of
+                // nonlinear Gauss–Seidel, each wheel's residual monotone in its own sinkage.
+                for w in 0..nw {
+                    let base = s.clone();
+                    let one = |sw: f64, z: &[f64]| {
+                        let mut t = base.clone();
+                        t[w] = sw;
+                        evaluate(&t, z).map(|(r, zz, st)| (r[w], r, zz, st))
+                    };
+                    let (mut a, mut ra) = (s[w], r[w]);
+                    if ra.abs() <= tol {
+                        continue;
+                    }
+                    let dir = -ra.signum();
+                    let mut step = 0.1 * s[w].abs().max(1e-3);
+                    let (mut b, mut rb);
+                    loop {
+                        b = a + dir * step;
+                        match one(b, &z) {
+                            Ok((rw, ..)) if rw.signum() != ra.signum() => {
+                                rb = rw;
+                                break;
+                            }
+                            Ok((rw, ..)) => {
+                                (a, ra) = (b, rw);
+                                step *= 2.0;
+                            }
+                            Err(_) => step *= 0.5,
+                        }
+                        if !(1e-15..=10.0).contains(&step) {
+                            return Err(invalid(format!(
+                                "wheel {} on the ground run: no sinkage balances its load",
+                                w + 1
+                            )));
+                        }
+                    }
+                    // Illinois on the bracket [a, b].
+                    let mut side = 0;
+                    for _ in 0..200 {
+                        let c = b - rb * (b - a) / (rb - ra);
+                        let (rc, rr, zz, st) = one(c, &z)?;
+                        if rc.abs() <= 0.1 * tol || (b - a).abs() <= 1e-15 {
+                            s[w] = c;
+                            (r, z, states) = (rr, zz, st);
+                            break;
+                        }
+                        if rc.signum() == rb.signum() {
+                            (b, rb) = (c, rc);
+                            if side == 1 {
+                                ra *= 0.5;
+                            }
+                            side = 1;
+                        } else {
+                            (a, ra) = (c, rc);
+                            if side == -1 {
+                                rb *= 0.5;
+                            }
+                            side = -1;
+                        }
+                        s[w] = c;
+                        (r, z, states) = (rr, zz, st);
+                    }
+                }
+                break;
+            }
+        }
+    }
+    Ok(finish_run(&chain, z, s, states, iterations))
+}
+
+fn finish_run(
+    chain: &Chain,
+    z: Vec<f64>,
+    s: Vec<f64>,
+    states: Vec<WheelState>,
+    iterations: usize,
+) -> GroundRunSolution {
+    GroundRunSolution {
+        shoe_pressure_pa: z
+            .iter()
+            .map(|&zk| chain.soil_force(zk) / chain.area)
+            .collect(),
+        shoe_sinkage_m: z,
+        wheel_sinkage_m: s,
+        wheel_load_n: states.iter().map(|s| s.load_n).collect(),
+        wheel_x_m: states.iter().map(|s| s.x_m).collect(),
+        iterations,
+    }
+}
+
+/// Options of [`solve_on_soil_with`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SoilTrackOptions {
+    /// The strand tension at both sprockets, N (`None`: the statics with the track's, from the
+    /// tensioner's balance).
+    pub tension_n: Option<f64>,
+    /// Shift of the shoe grid along the ground from its default (centred on the ground run), m.
+    pub shoe_offset_m: f64,
+}
+
+/// One side of the vehicle on the soil.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoilTrackSide {
+    /// Side.
+    pub side: Side,
+    /// Shoe centres along world x, front first, m.
+    pub shoe_x_m: Vec<f64>,
+    /// Depth of each shoe's ground face below the undisturbed surface, m.
+    pub shoe_sinkage_m: Vec<f64>,
+    /// Bekker pressure on each shoe, Pa.
+    pub shoe_pressure_pa: Vec<f64>,
+    /// Each shoe's weight on the soil, N.
+    pub shoe_weight_n: Vec<f64>,
+    /// Horizontal tension of the ground run used, N.
+    pub ground_run_tension_n: f64,
+    /// Soil force on the side's shoes, N.
+    pub soil_force_n: f64,
+}
+
+/// One station on the soil.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoilStation {
+    /// Side.
+    pub side: Side,
+    /// 1 at the front.
+    pub index: usize,
+    /// The wheel's vertical load on the track (push on the shoes plus the strands' vertical, as
+    /// the statics with the track's `load_with_track_n`), N.
+    pub load_n: f64,
+    /// Of it, the push on the shoes under the wheel, N.
+    pub ground_push_n: f64,
+    /// Arm angle, degrees.
+    pub beta_deg: f64,
+    /// Depth below the undisturbed surface of the pad bottom under the wheel's centre, m.
+    pub wheel_sinkage_m: f64,
+    /// Wheel centre along world x, m.
+    pub wheel_x_m: f64,
+}
+
+/// The vehicle at rest on its tracks on Bekker soil (plain data).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoilTrackEquilibrium {
+    /// The model ([`MODEL`]).
+    pub model: &'static str,
+    /// The soil's name.
+    pub soil: String,
+    /// Left, then right.
+    pub sides: Vec<SoilTrackSide>,
+    /// Per station, in the vehicle's order.
+    pub stations: Vec<SoilStation>,
+    /// Hull pose on the soil (clearance against the undisturbed surface).
+    pub hull: HullPose,
+    /// How much lower the hull origin sits than with the track on rigid ground
+    /// (`solve_with_track`'s clearance minus this one), m.
+    pub hull_sinkage_m: f64,
+    /// The rigid-ground statics with the track's clearance, m.
+    pub rigid_clearance_m: f64,
+    /// The rigid-ground statics with the track's pitch, rad.
+    pub rigid_pitch_rad: f64,
+    /// Mean sinkage over the loaded shoes (sinkage > 0), area-weighted, m.
+    pub mean_sinkage_m: f64,
+    /// Largest sinkage of a shoe, m.
+    pub max_sinkage_m: f64,
+    /// Largest shoe pressure, Pa.
+    pub max_pressure_pa: f64,
+    /// Strand tensions used for the statics with the track (`None`: its tensioner's balance), N.
+    pub given_tension_n: Option<f64>,
+    /// Ground-run tension used, left and right, N.
+    pub ground_run_tension_n: [f64; 2],
+    /// Soil force on all shoes, N.
+    pub soil_force_n: f64,
+    /// The whole vehicle's weight with its tracks, N.
+    pub weight_n: f64,
+    /// Relative residuals of the hull's balance (force, roll, pitch moment).
+    pub residual: [f64; 3],
+    /// Newton iterations on the hull pose.
+    pub iterations: usize,
+}
+
+/// [`solve_on_soil_with`] with the default shoe grid and the given strand tension (`None`: the
+/// statics with the track's).
+pub fn solve_on_soil(
+    scene: &Scene,
+    soil: &Soil,
+    tension_n: Option<f64>,
+) -> Result<SoilTrackEquilibrium, StaticsError> {
+    solve_on_soil_with(
+        scene,
+        soil,
+        &SoilTrackOptions {
+            tension_n,
+            ..Default::default()
+        },
+    )
+}
+
+/// One side's fixed data.
+struct SideData {
+    side: Side,
+    /// Indices of the side's stations in the vehicle, front first.
+    index: Vec<usize>,
+    run: GroundRun,
+    wheels: Vec<RunWheel>,
+    /// World forces of the track on each of the side's wheels (strands, wraps), N.
+    strand_world: Vec<Vector3<f64>>,
+    /// Track forces (world) on the sprocket, idler, rollers with their hull points.
+    gear: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// Brake couple (world), N·m.
+    couple: Vector3<f64>,
+}
+
+struct Problem<'a> {
+    vehicle: &'a Vehicle,
+    on_track: Vec<Station>,
+    soil: &'a Soil,
+    sides: Vec<SideData>,
+    /// Running gear weights: (mass, hull point).
+    gear_masses: Vec<(f64, Vector3<f64>)>,
+}
+
+struct SideSolution {
+    run: GroundRunSolution,
+    /// (beta, ground push) per wheel.
+    wheels: Vec<(f64, f64)>,
+}
+
+struct Evaluation {
+    residual: Vector3<f64>,
+    sides: Vec<SideSolution>,
+    weight: f64,
+}
+
+impl PoseResidual for Evaluation {
+    fn residual(&self) -> Vector3<f64> {
+        self.residual
+    }
+}
+
+impl Problem<'_> {
+    /// Wheel `j` of side `d` at sinkage `s`: arm angle and push on the shoes, and x.
+    fn wheel(
+        &self,
+        d: &SideData,
+        j: usize,
+        s: f64,
+        pose: &HullPose,
+    ) -> Result<(f64, f64, f64), StaticsError> {
+        let i = d.index[j];
+        let st = &self.vehicle.stations[i];
+        let beta = station_load_at(&self.on_track[i], pose, -s)?.beta_rad;
+        let fs = pose.rotation().transpose() * d.strand_world[j];
+        let push = ground_push(st, beta, Vector2::new(fs.x, fs.z), pose);
+        let x = pose.to_world(&st.wheel_centre_m(beta)).x;
+        Ok((beta, push, x))
+    }
+
+    fn side(&self, d: &SideData, pose: &HullPose) -> Result<SideSolution, StaticsError> {
+        let run = solve_ground_run(&d.run, self.soil, &d.wheels, |j, s| {
+            let (_, push, x) = self.wheel(d, j, s, pose)?;
+            Ok(WheelState {
+                load_n: push,
+                x_m: x,
+            })
+        })?;
+        let wheels = (0..d.index.len())
+            .map(|j| {
+                self.wheel(d, j, run.wheel_sinkage_m[j], pose)
+                    .map(|(b, p, _)| (b, p))
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(SideSolution { run, wheels })
+    }
+
+    fn evaluate(&self, pose: &HullPose) -> Result<Evaluation, StaticsError> {
+        let v = self.vehicle;
+        let mut sides = Vec::new();
+        for d in &self.sides {
+            sides.push(self.side(d, pose)?);
+        }
+        let mut betas = vec![0.0; v.stations.len()];
+        let mut forces: Vec<(Vector3<f64>, Vector3<f64>)> = Vec::new();
+        let mut couples = Vector3::zeros();
+        for (d, sol) in self.sides.iter().zip(&sides) {
+            for (j, &i) in d.index.iter().enumerate() {
+                let (beta, push) = sol.wheels[j];
+                betas[i] = beta;
+                let centre = pose.to_world(&v.stations[i].wheel_centre_m(beta));
+                forces.push((d.strand_world[j] + Vector3::new(0.0, 0.0, push), centre));
+            }
+            for (f, p) in &d.gear {
+                forces.push((*f, pose.to_world(p)));
+            }
+            couples += d.couple;
+        }
+        let weigh = |m: f64, p: Vector3<f64>| (Vector3::new(0.0, 0.0, -m * G), p);
+        let mut masses: Vec<(Vector3<f64>, Vector3<f64>)> =
+            vec![weigh(v.hull.mass_kg, pose.to_world(&v.hull.cg_m))];
+        for (st, &b) in v.stations.iter().zip(&betas) {
+            masses.push(weigh(st.arm.mass_kg, pose.to_world(&st.arm_cg_m(b))));
+            masses.push(weigh(
+                st.wheel.mass_kg,
+                pose.to_world(&st.wheel_centre_m(b)),
+            ));
+        }
+        for (m, p) in &self.gear_masses {
+            masses.push(weigh(*m, pose.to_world(p)));
+        }
+        let weight: f64 = masses.iter().map(|(f, _)| -f.z).sum();
+        let cg = masses
+            .iter()
+            .fold(Vector3::zeros(), |a, (f, p)| a - p * f.z)
+            / weight;
+        let (mut fz, mut m) = (0.0, couples);
+        for (f, p) in forces.iter().chain(&masses) {
+            fz += f.z;
+            m += (p - cg).cross(f);
+        }
+        let residual = Vector3::new(
+            fz / weight,
+            m.x / (weight * v.hull.size_m.y),
+            m.y / (weight * v.hull.size_m.x),
+        );
+        if !residual.iter().all(|r| r.is_finite()) {
+            return Err(invalid("the hull's balance became non-finite"));
+        }
+        Ok(Evaluation {
+            residual,
+            sides,
+            weight,
+        })
+    }
+}
+
+/// The vehicle of `scene` at rest on its tracks on `soil` (the scene's terrain is not read: the
+/// soil is the argument). Needs a scene with a track.
+pub fn solve_on_soil_with(
+    scene: &Scene,
+    soil: &Soil,
+    options: &SoilTrackOptions,
+) -> Result<SoilTrackEquilibrium, StaticsError> {
+    check_soil(soil)?;
+    let track = scene
+        .track
+        .as_ref()
+        .ok_or_else(|| invalid(format!("scene {} has no track", scene.name)))?;
+    if !options.shoe_offset_m.is_finite() {
+        return Err(invalid("the shoe offset must be finite"));
+    }
+    let vehicle = &scene.vehicle;
+    let rigid: TrackEquilibrium = match options.tension_n {
+        None => solve_with_track(vehicle, track)?,
+        Some(t) if t.is_finite() && t > 0.0 => {
+            let s = StrandTensions {
+                top_n: t,
+                bottom_n: t,
+            };
+            solve_with_track_tensions(vehicle, track, PerSideStrandTensions { left: s, right: s })?
+        }
+        Some(t) => {
+            return Err(invalid(format!(
+                "the tension must be positive and finite, got {t}"
+            )));
+        }
+    };
+    let rpose = rigid.equilibrium.pose;
+    let rrot = rpose.rotation();
+    let world = |f: [f64; 2]| rrot * Vector3::new(f[0], 0.0, f[1]);
+    let thickness = track.thickness_m();
+    let mut on_track = vehicle.stations.clone();
+    for st in &mut on_track {
+        st.wheel.radius_m += thickness;
+    }
+    let mut sides = Vec::new();
+    let mut gear_masses = Vec::new();
+    for (k, (side, y)) in [
+        (Side::Left, track.centre_y_m),
+        (Side::Right, -track.centre_y_m),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut index: Vec<usize> = (0..vehicle.stations.len())
+            .filter(|&i| vehicle.stations[i].side == side)
+            .collect();
+        index.sort_by_key(|&i| vehicle.stations[i].index);
+        if index.is_empty() {
+            return Err(invalid("the vehicle needs road wheels on both sides"));
+        }
+        let report = &rigid.sides[k];
+        let xs: Vec<f64> = index
+            .iter()
+            .map(|&i| rigid.equilibrium.stations[i].contact_m.x)
+            .collect();
+        let (x_hi, x_lo) = (
+            xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+            xs.iter().cloned().fold(f64::INFINITY, f64::min),
+        );
+        // The grid: centred on the ground run (shifted by the offset), every shoe whose centre is
+        // within a pitch of the end wheels' span, so that each end wheel has a shoe on either side
+        // of its centre (the one beyond on its wrap).
+        let p = track.pitch_m;
+        let mid = 0.5 * (x_hi + x_lo) + options.shoe_offset_m;
+        let j_hi = ((x_hi + p - mid) / p).floor() as i64;
+        let j_lo = ((x_lo - p - mid) / p).ceil() as i64;
+        let shoe_x_m: Vec<f64> = (j_lo..=j_hi).rev().map(|j| mid + j as f64 * p).collect();
+        let n_shoes = shoe_x_m.len();
+        let tension = 0.5 * (report.ground_run_tension_n[0] + report.ground_run_tension_n[1]);
+        let run = GroundRun {
+            shoe_weight_n: vec![report.ground_run_weight_n / n_shoes as f64; n_shoes],
+            shoe_x_m,
+            pad_length_m: track.pad_length_m,
+            width_m: track.width_m,
+            tension_n: tension.max(0.0),
+        };
+        let nw = index.len();
+        let wheels = index
+            .iter()
+            .enumerate()
+            .map(|(j, &i)| RunWheel {
+                radius_m: vehicle.stations[i].wheel.radius_m,
+                wrap: if j == 0 {
+                    Wrap::TowardsPlusX
+                } else if j + 1 == nw {
+                    Wrap::TowardsMinusX
+                } else {
+                    Wrap::None
+                },
+            })
+            .collect();
+        let strand_world = index
+            .iter()
+            .map(|&i| world(rigid.stations[i].strand_force_n))
+            .collect();
+        let idler = Vector2::new(track.idler.x_m, track.idler.z_m)
+            + Vector2::new(report.tensioner_dir[0], report.tensioner_dir[1])
+                * report.tensioner_extension_m;
+        let at = |x: f64, z: f64| Vector3::new(x, y, z);
+        let mut gear = vec![
+            (
+                world(report.sprocket.force_n),
+                at(track.sprocket.x_m, track.sprocket.z_m),
+            ),
+            (world(report.idler.force_n), at(idler.x, idler.y)),
+        ];
+        gear_masses.push((
+            track.sprocket.mass_kg,
+            at(track.sprocket.x_m, track.sprocket.z_m),
+        ));
+        gear_masses.push((track.idler.mass_kg, at(idler.x, idler.y)));
+        for (r, f) in track.return_rollers.iter().zip(&report.rollers) {
+            gear.push((world(f.force_n), at(r.x_m, r.z_m)));
+            gear_masses.push((r.mass_kg, at(r.x_m, r.z_m)));
+        }
+        sides.push(SideData {
+            side,
+            index,
+            run,
+            wheels,
+            strand_world,
+            gear,
+            couple: rrot * Vector3::new(0.0, report.sprocket_torque_nm, 0.0),
+        });
+    }
+    let problem = Problem {
+        vehicle,
+        on_track,
+        soil,
+        sides,
+        gear_masses,
+    };
+    let x0 = Vector3::new(rpose.clearance_m, rpose.pitch_rad, rpose.roll_rad);
+    let (x, eval, iterations) = newton(
+        x0,
+        1e-10,
+        "the equilibrium equations on soil are singular",
+        |pose| problem.evaluate(pose),
+    )?;
+    if !eval.residual.iter().all(|r| r.is_finite()) {
+        return Err(invalid("the hull's balance is not finite"));
+    }
+    let pose = pose_of(&x);
+    let mut stations = Vec::new();
+    let mut out_sides = Vec::new();
+    let mut soil_force = 0.0;
+    for (d, sol) in problem.sides.iter().zip(&eval.sides) {
+        for (j, &i) in d.index.iter().enumerate() {
+            let st = &vehicle.stations[i];
+            let (beta, push) = sol.wheels[j];
+            let s = sol.run.wheel_sinkage_m[j];
+            let mut load = station_load_at(&problem.on_track[i], &pose, -s)?;
+            load.load_n = push;
+            check_station(st, &load)?;
+            stations.push(SoilStation {
+                side: st.side,
+                index: st.index,
+                load_n: push + d.strand_world[j].z,
+                ground_push_n: push,
+                beta_deg: beta.to_degrees(),
+                wheel_sinkage_m: s,
+                wheel_x_m: sol.run.wheel_x_m[j],
+            });
+        }
+        let f = sol.run.soil_force_n(&d.run);
+        soil_force += f;
+        out_sides.push(SoilTrackSide {
+            side: d.side,
+            shoe_x_m: d.run.shoe_x_m.clone(),
+            shoe_sinkage_m: sol.run.shoe_sinkage_m.clone(),
+            shoe_pressure_pa: sol.run.shoe_pressure_pa.clone(),
+            shoe_weight_n: d.run.shoe_weight_n.clone(),
+            ground_run_tension_n: d.run.tension_n,
+            soil_force_n: f,
+        });
+    }
+    stations.sort_by_key(|s| {
+        vehicle
+            .stations
+            .iter()
+            .position(|v| v.side == s.side && v.index == s.index)
+    });
+    let all_z = || {
+        out_sides
+            .iter()
+            .flat_map(|s| s.shoe_sinkage_m.iter().cloned())
+    };
+    let loaded: Vec<f64> = all_z().filter(|&z| z > 0.0).collect();
+    let mean_sinkage_m = if loaded.is_empty() {
+        0.0
+    } else {
+        loaded.iter().sum::<f64>() / loaded.len() as f64
+    };
+    let max_sinkage_m = all_z().fold(f64::NEG_INFINITY, f64::max);
+    let max_pressure_pa = out_sides
+        .iter()
+        .flat_map(|s| s.shoe_pressure_pa.iter().cloned())
+        .fold(0.0, f64::max);
+    let track_weight = 2.0 * track.loop_mass_kg() * G;
+    Ok(SoilTrackEquilibrium {
+        model: MODEL,
+        soil: soil.name.clone(),
+        ground_run_tension_n: [
+            out_sides[0].ground_run_tension_n,
+            out_sides[1].ground_run_tension_n,
+        ],
+        sides: out_sides,
+        stations,
+        hull: pose,
+        hull_sinkage_m: rpose.clearance_m - pose.clearance_m,
+        rigid_clearance_m: rpose.clearance_m,
+        rigid_pitch_rad: rpose.pitch_rad,
+        mean_sinkage_m,
+        max_sinkage_m,
+        max_pressure_pa,
+        given_tension_n: options.tension_n,
+        soil_force_n: soil_force,
+        weight_n: eval.weight + track_weight,
+        residual: [eval.residual[0], eval.residual[1], eval.residual[2]],
+        iterations,
+    })
+}

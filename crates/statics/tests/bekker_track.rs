@@ -1,0 +1,492 @@
+//! The 2D track-on-Bekker reference (`tracksim_statics::bekker_track`) against closed forms worked
+//! out here: a uniformly loaded chain of shoes and a rigid plate (Bekker's plate sinkage); a rigid
+//! wheel on a tensioned belt on a linear Winkler foundation (`T·w″ = k·b·w` off the contact, the
+//! belt tangent to the wheel where it leaves it); the vertical balance of a shipped vehicle; the
+//! limit of a very stiff soil (the statics with the track); non-finite and degenerate inputs.
+
+use tracksim_scene::Scene;
+use tracksim_soil::Soil;
+use tracksim_soil::closed_form::uniform_track_sinkage_m;
+use tracksim_statics::bekker_track::{
+    GroundRun, RunWheel, SoilTrackEquilibrium, WheelState, Wrap, solve_ground_run, solve_on_soil,
+};
+use tracksim_statics::{
+    PerSideStrandTensions, StaticsError, StrandTensions, solve_with_track,
+    solve_with_track_tensions,
+};
+
+fn scene(name: &str) -> Scene {
+    tracksim_scene::load(format!(
+        "{}/../../scenes/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+fn soil(name: &str) -> Soil {
+    tracksim_soil::named_soil(name).unwrap()
+}
+
+/// A linear (Winkler) soil: `p = k·z`.
+fn winkler(k_pa_per_m: f64) -> Soil {
+    Soil {
+        name: "winkler".into(),
+        n: 1.0,
+        k_c: 0.0,
+        k_phi: k_pa_per_m,
+        ..soil("dry_sand")
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+const SOILS: [&str; 3] = ["sandy_loam_lll_15", "clayey_soil_thai_38", "dry_sand"];
+
+/// (1a) A chain of shoes each carrying the same weight, under tension, sinks uniformly by
+/// `(W/(A·k))^(1/n)`, `k = k_c/b + k_φ`: the tension pulls nothing when all links are level.
+#[test]
+fn a_uniformly_loaded_chain_sinks_as_bekker_s_plate() {
+    for name in SOILS {
+        let s = soil(name);
+        let (n_shoes, w_total) = (20, 40_000.0);
+        let run = GroundRun {
+            shoe_x_m: (0..n_shoes).map(|k| 0.15 * k as f64).collect(),
+            shoe_weight_n: vec![w_total / n_shoes as f64; n_shoes],
+            pad_length_m: 0.12,
+            width_m: 0.4,
+            tension_n: 30_000.0,
+        };
+        let sol = solve_ground_run(&run, &s, &[], |_, _| unreachable!()).unwrap();
+        let area = n_shoes as f64 * run.pad_length_m * run.width_m;
+        let k = s.k_c / run.width_m + s.k_phi;
+        let z0 = (w_total / (area * k)).powf(1.0 / s.n);
+        for z in &sol.shoe_sinkage_m {
+            assert!(rel(*z, z0) < 1e-6, "{name}: {z} vs {z0}");
+        }
+        assert!(rel(sol.soil_force_n(&run), w_total) < 1e-9);
+        println!(
+            "{name}: chain sinkage {:.6} mm, closed form {:.6} mm",
+            sol.shoe_sinkage_m[0] * 1e3,
+            z0 * 1e3
+        );
+    }
+}
+
+/// (1b) One long rigid plate (a single 1.0 × 0.3 m shoe) pressed by a wheel with a dead load W
+/// sinks `(W/(A·k))^(1/n)`; the plate's own closed form is `tracksim_soil`'s
+/// `uniform_track_sinkage_m` (checked here against the formula too).
+#[test]
+fn a_rigid_plate_under_a_wheel_sinks_as_bekker_s_plate() {
+    for name in SOILS {
+        let s = soil(name);
+        let run = GroundRun {
+            shoe_x_m: vec![0.0],
+            shoe_weight_n: vec![0.0],
+            pad_length_m: 1.0,
+            width_m: 0.3,
+            tension_n: 0.0,
+        };
+        let w = 12_000.0;
+        let wheel = RunWheel {
+            radius_m: 0.3,
+            wrap: Wrap::None,
+        };
+        let sol = solve_ground_run(&run, &s, &[wheel], |_, _| {
+            Ok(WheelState {
+                load_n: w,
+                x_m: 0.1,
+            })
+        })
+        .unwrap();
+        let z0 = (w / (0.3 * (s.k_c / 0.3 + s.k_phi))).powf(1.0 / s.n);
+        assert!(rel(z0, uniform_track_sinkage_m(&s, 0.3, 1.0, w)) < 1e-12);
+        assert!(rel(sol.shoe_sinkage_m[0], z0) < 1e-6, "{name}");
+        assert!(rel(sol.wheel_sinkage_m[0], z0) < 1e-6, "{name}");
+        assert!(rel(sol.soil_force_n(&run), w) < 1e-9);
+        println!(
+            "{name}: plate sinkage {:.6} mm, closed form {:.6} mm",
+            sol.shoe_sinkage_m[0] * 1e3,
+            z0 * 1e3
+        );
+    }
+}
+
+/// The continuous closed form of a rigid wheel (radius R, load Q) on a weightless belt at tension
+/// T on a Winkler foundation `k·b`, the wheel's profile with a flat of length `f` inserted at its
+/// bottom (`f` = 0: the circle): in the contact `|x| ≤ a` the belt follows the profile,
+/// `w = w₀ − (R − √(R² − (|x| − f/2)₊²))`; outside `w = w(a)·e^(−(|x| − a)/λ)`, `λ = √(T/(k·b))`;
+/// the belt is tangent to the wheel at `a` (`u = a − f/2`): `w(a)/λ = u/√(R² − u²)`; and
+/// `Q = k·b·∫w dx`. Returns `(a, w₀)`.
+fn wheel_on_belt_closed_form(q: f64, r: f64, f: f64, lambda: f64, kb: f64) -> (f64, f64) {
+    let h = 0.5 * f;
+    let wa_of = |u: f64| lambda * u / (r * r - u * u).sqrt();
+    let w0_of = |u: f64| wa_of(u) + r - (r * r - u * u).sqrt();
+    let load = |u: f64| {
+        let w0 = w0_of(u);
+        // ∫_{−u}^{u} (R − √(R² − t²)) dt
+        let cap = 2.0 * u * r - (u * (r * r - u * u).sqrt() + r * r * (u / r).asin());
+        kb * (2.0 * (u + h) * w0 - cap + 2.0 * lambda * wa_of(u))
+    };
+    let (mut lo, mut hi) = (0.0, 0.999 * r);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if load(mid) < q {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let u = 0.5 * (lo + hi);
+    (u + h, w0_of(u))
+}
+
+/// (2) A single rigid wheel on a tensioned chain of contiguous shoes (pad = pitch `p`, so the
+/// chain is a belt discretised at the pitch) on a linear soil.
+///
+/// - Off the contact the discrete chain decays by a constant ratio per pitch, `cosh(p/λ_d) = 1 +
+///   p²/(2λ²)`, i.e. `λ_d = λ·(1 + (p/λ)²/24 + …)`: the fitted decay length is held to the closed
+///   form's `λ` within `(p/λ)²/12` (twice the discretisation's leading term) and to `λ_d` within
+///   1e-6.
+/// - A level shoe under the wheel sits at the circle's height at its span's nearest point, so the
+///   chain sees the circle with a flat of one pitch inserted at its bottom: against the closed form
+///   of that profile the wheel's sinkage is held within 1e-4 (the midpoint sampling, O((p/a)²));
+///   against the bare circle's within the flat's share of the load, `p·w₀·k·b/Q`, plus 1e-3.
+/// - The contact half-length within one pitch, the soil's force equal to the load within 1e-9.
+#[test]
+fn a_rigid_wheel_on_a_tensioned_belt_on_a_winkler_soil() {
+    let (k, b, t, r, q, p) = (1.0e7, 0.4, 20_000.0, 0.3, 20_000.0, 0.002);
+    let s = winkler(k);
+    let n_shoes = 1001;
+    let run = GroundRun {
+        shoe_x_m: (0..n_shoes).map(|i| (i as f64 - 500.0) * p).collect(),
+        shoe_weight_n: vec![0.0; n_shoes],
+        pad_length_m: p,
+        width_m: b,
+        tension_n: t,
+    };
+    let wheel = RunWheel {
+        radius_m: r,
+        wrap: Wrap::None,
+    };
+    let sol = solve_ground_run(&run, &s, &[wheel], |_, _| {
+        Ok(WheelState {
+            load_n: q,
+            x_m: 0.0,
+        })
+    })
+    .unwrap();
+    let lambda = (t / (k * b)).sqrt();
+    let lambda_d = p / (1.0 + p * p / (2.0 * lambda * lambda)).acosh();
+    // The decay between x = 0.35 and 0.45 m (well outside the contact, far from the ends).
+    let z = &sol.shoe_sinkage_m;
+    let (i0, i1) = (500 + 175, 500 + 225);
+    let fit = p * (i1 - i0) as f64 / (z[i0] / z[i1]).ln();
+    println!(
+        "decay length: fitted {fit:.6} m, continuous λ {lambda:.6} m ({:+.2e}), discrete λ_d {lambda_d:.6} m ({:+.2e}); bound (p/λ)²/12 = {:.2e}",
+        fit / lambda - 1.0,
+        fit / lambda_d - 1.0,
+        (p / lambda).powi(2) / 12.0
+    );
+    assert!(rel(fit, lambda) <= (p / lambda).powi(2) / 12.0);
+    assert!(rel(fit, lambda_d) <= 1e-6);
+    // The profile is symmetric about the wheel.
+    for i in 0..500 {
+        assert!((z[500 - i] - z[500 + i]).abs() <= 1e-9 * z[500]);
+    }
+    let (a_flat, w0_flat) = wheel_on_belt_closed_form(q, r, p, lambda, k * b);
+    let (a0, w0) = wheel_on_belt_closed_form(q, r, 0.0, lambda, k * b);
+    // The contact: the shoes the wheel holds down (those on the circle).
+    let on_circle = (0..n_shoes)
+        .filter(|&i| {
+            let x = run.shoe_x_m[i];
+            let delta = (x.abs() - 0.5 * p).max(0.0);
+            let bound = sol.wheel_sinkage_m[0] - (r - (r * r - delta * delta).sqrt());
+            delta < r && (z[i] - bound).abs() <= 1e-12
+        })
+        .count();
+    let a_num = 0.5 * on_circle as f64 * p;
+    let s_w = sol.wheel_sinkage_m[0];
+    let flat_share = p * w0 * k * b / q;
+    println!(
+        "wheel sinkage {:.5} mm; closed form with the pitch's flat {:.5} mm ({:+.3e}), bare circle {:.5} mm ({:+.3} %, flat's share {:.3} %); contact half-length {:.4} m vs {:.4} m (flat), {:.4} m (circle)",
+        s_w * 1e3,
+        w0_flat * 1e3,
+        s_w / w0_flat - 1.0,
+        w0 * 1e3,
+        100.0 * (s_w / w0 - 1.0),
+        100.0 * flat_share,
+        a_num,
+        a_flat,
+        a0
+    );
+    assert!(rel(s_w, w0_flat) < 1e-4);
+    assert!(rel(s_w, w0) < flat_share + 1e-3);
+    assert!((a_num - a_flat).abs() <= p);
+    assert!(rel(sol.soil_force_n(&run), q) < 1e-9);
+}
+
+fn print_vehicle(name: &str, soil_name: &str, eq: &SoilTrackEquilibrium, sc: &Scene) {
+    let t = sc.track.as_ref().unwrap();
+    let s = soil(soil_name);
+    // z_0 with W/2 per track, b the track width, l the mean first-to-last road-wheel span.
+    let spans: Vec<f64> = eq
+        .sides
+        .iter()
+        .map(|side| {
+            let xs: Vec<f64> = eq
+                .stations
+                .iter()
+                .filter(|st| st.side == side.side)
+                .map(|st| st.wheel_x_m)
+                .collect();
+            xs.iter().cloned().fold(f64::MIN, f64::max)
+                - xs.iter().cloned().fold(f64::MAX, f64::min)
+        })
+        .collect();
+    let l = 0.5 * (spans[0] + spans[1]);
+    let z0 = uniform_track_sinkage_m(&s, t.width_m, l, 0.5 * eq.weight_n);
+    println!(
+        "{name} on {soil_name}: mean sinkage {:.2} mm (z_0 {:.2} mm, {:+.0} %), max sinkage {:.2} mm, max pressure {:.1} kPa, hull sinkage {:.2} mm, pitch {:.3}° (rigid {:.3}°), H {:.0}/{:.0} N, soil force − weight {:.2e} of it",
+        eq.mean_sinkage_m * 1e3,
+        z0 * 1e3,
+        100.0 * (eq.mean_sinkage_m / z0 - 1.0),
+        eq.max_sinkage_m * 1e3,
+        eq.max_pressure_pa * 1e-3,
+        eq.hull_sinkage_m * 1e3,
+        eq.hull.pitch_rad.to_degrees(),
+        eq.rigid_pitch_rad.to_degrees(),
+        eq.ground_run_tension_n[0],
+        eq.ground_run_tension_n[1],
+        eq.soil_force_n / eq.weight_n - 1.0
+    );
+    for st in &eq.stations {
+        println!(
+            "  {:?}{} load {:.0} N, β {:.3}°, wheel sinkage {:.2} mm",
+            st.side,
+            st.index,
+            st.load_n,
+            st.beta_deg,
+            st.wheel_sinkage_m * 1e3
+        );
+    }
+    let left = &eq.sides[0];
+    println!(
+        "  left shoes (x m, sinkage mm, kPa): {}",
+        left.shoe_x_m
+            .iter()
+            .zip(&left.shoe_sinkage_m)
+            .zip(&left.shoe_pressure_pa)
+            .map(|((x, z), p)| format!("({x:.3}, {:.2}, {:.0})", z * 1e3, p * 1e-3))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+}
+
+/// (3a) The shipped vehicles on the soils: the soil carries the whole weight (hull, running
+/// gear, both loops) within 1e-6; every sinkage positive and finite; the hull sits lower than on
+/// rigid ground; a symmetric vehicle does not roll.
+#[test]
+fn shipped_vehicles_on_soil_carry_their_weight_through_the_shoes() {
+    for name in [
+        "m113-double-pin",
+        "paper-7wheel-torsion",
+        "heavy-6wheel-hybrid",
+    ] {
+        let sc = scene(name);
+        for soil_name in SOILS {
+            let eq = solve_on_soil(&sc, &soil(soil_name), None).unwrap();
+            print_vehicle(name, soil_name, &eq, &sc);
+            assert!(
+                rel(eq.soil_force_n, eq.weight_n) < 1e-6,
+                "{name} on {soil_name}: {} vs {}",
+                eq.soil_force_n,
+                eq.weight_n
+            );
+            for side in &eq.sides {
+                for z in &side.shoe_sinkage_m {
+                    assert!(z.is_finite() && *z > 0.0, "{name} on {soil_name}: {z}");
+                }
+            }
+            for st in &eq.stations {
+                assert!(st.wheel_sinkage_m.is_finite() && st.wheel_sinkage_m > 0.0);
+                assert!(st.load_n.is_finite() && st.load_n > 0.0);
+            }
+            assert!(eq.hull_sinkage_m > 0.0 && eq.hull_sinkage_m.is_finite());
+            assert!(eq.hull.roll_rad.abs() < 1e-9, "roll {}", eq.hull.roll_rad);
+            assert!(eq.mean_sinkage_m > 0.0 && eq.max_pressure_pa > 0.0);
+        }
+    }
+}
+
+/// (3b) A very stiff soil: the wheel loads approach the statics with the track's at the same
+/// tension. Soil `p = k·z` with `k` = 1e11 Pa/m sinks the M113's shoes by a few µm, which moves
+/// the loads by (wheel rate ~3e5 N/m) × µm: 1e-3 of the mean load. One effect stays at any
+/// stiffness: a wheel over the gap between two pads rests on their ends, `δ` beyond them, and sits
+/// `R − √(R² − δ²)` lower than on a pad (up to 0.74 mm on the M113: 21 mm of gap each side), so it
+/// loses `rate·rise` and the other wheels of the side share it. Held per wheel to 1e-3 of the mean
+/// plus 1.2 × (its own `rate·rise` + the side's total over the other wheels).
+#[test]
+fn on_a_very_stiff_soil_the_loads_are_the_statics_with_the_track() {
+    let sc = scene("m113-double-pin");
+    let t = sc.track.as_ref().unwrap();
+    for tension in [Some(2_000.0), Some(10_000.0), None] {
+        let rigid = match tension {
+            Some(tension) => {
+                let s = StrandTensions {
+                    top_n: tension,
+                    bottom_n: tension,
+                };
+                solve_with_track_tensions(
+                    &sc.vehicle,
+                    t,
+                    PerSideStrandTensions { left: s, right: s },
+                )
+                .unwrap()
+            }
+            None => solve_with_track(&sc.vehicle, t).unwrap(),
+        };
+        let eq = solve_on_soil(&sc, &winkler(1e11), tension).unwrap();
+        let mean = rigid.equilibrium.total_load_n() / rigid.stations.len() as f64;
+        // Per wheel: its rise over a gap, times its rate.
+        let lost: Vec<f64> = eq
+            .stations
+            .iter()
+            .zip(&rigid.equilibrium.stations)
+            .map(|(st, r)| {
+                let side = eq.sides.iter().find(|s| s.side == st.side).unwrap();
+                let delta = side
+                    .shoe_x_m
+                    .iter()
+                    .map(|x| ((x - st.wheel_x_m).abs() - 0.5 * t.pad_length_m).max(0.0))
+                    .fold(f64::INFINITY, f64::min);
+                let rad = sc.vehicle.stations[0].wheel.radius_m;
+                r.wheel_rate_n_per_m * (rad - (rad * rad - delta * delta).sqrt())
+            })
+            .collect();
+        let per_side = eq.stations.len() / 2;
+        let mut worst: f64 = 0.0;
+        for (i, (a, b)) in eq.stations.iter().zip(&rigid.stations).enumerate() {
+            let side_lost: f64 = (0..eq.stations.len())
+                .filter(|&j| eq.stations[j].side == a.side && j != i)
+                .map(|j| lost[j])
+                .sum();
+            let allowed = 1e-3 * mean + 1.2 * (lost[i] + side_lost / (per_side - 1) as f64);
+            let off = (a.load_n - b.load_with_track_n).abs();
+            worst = worst.max(off / mean);
+            assert!(
+                off <= allowed,
+                "tension {tension:?}, {:?}{}: {} vs {} (allowed {allowed})",
+                a.side,
+                a.index,
+                a.load_n,
+                b.load_with_track_n
+            );
+        }
+        println!(
+            "tension {tension:?} N: stiff-soil loads vs the statics with the track: worst {worst:.2e} of the mean load, wheels' loss over pad gaps {:?} N; hull sinkage {:.2} µm",
+            lost.iter()
+                .take(per_side)
+                .map(|l| l.round())
+                .collect::<Vec<_>>(),
+            eq.hull_sinkage_m * 1e6
+        );
+        assert!(rel(eq.soil_force_n, eq.weight_n) < 1e-6);
+    }
+}
+
+/// (4) NaN and degenerate inputs are errors, never NaN results.
+#[test]
+fn non_finite_and_degenerate_inputs_are_errors() {
+    let sc = scene("m113-double-pin");
+    let good = soil("sandy_loam_lll_15");
+    let is_err = |r: Result<SoilTrackEquilibrium, StaticsError>| match r {
+        Err(e) => {
+            println!("{e}");
+            true
+        }
+        Ok(_) => false,
+    };
+    let mut bad = good.clone();
+    bad.n = f64::NAN;
+    assert!(is_err(solve_on_soil(&sc, &bad, None)));
+    let mut bad = good.clone();
+    bad.k_phi = f64::INFINITY;
+    assert!(is_err(solve_on_soil(&sc, &bad, None)));
+    let mut bad = good.clone();
+    bad.k_c = 0.0;
+    bad.k_phi = 0.0;
+    assert!(is_err(solve_on_soil(&sc, &bad, None)));
+    for t in [f64::NAN, -1.0, 0.0, f64::INFINITY] {
+        assert!(is_err(solve_on_soil(&sc, &good, Some(t))));
+    }
+    let mut no_track = sc.clone();
+    no_track.track = None;
+    assert!(is_err(solve_on_soil(&no_track, &good, None)));
+    let mut nan_mass = sc.clone();
+    nan_mass.vehicle.hull.mass_kg = f64::NAN;
+    assert!(is_err(solve_on_soil(&nan_mass, &good, None)));
+
+    let run = GroundRun {
+        shoe_x_m: vec![0.0, 0.15],
+        shoe_weight_n: vec![100.0, 100.0],
+        pad_length_m: 0.1,
+        width_m: 0.3,
+        tension_n: 1000.0,
+    };
+    let none = |_: usize, _: f64| -> Result<WheelState, StaticsError> { unreachable!() };
+    assert!(solve_ground_run(&run, &good, &[], none).is_ok());
+    let broken = [
+        GroundRun {
+            shoe_x_m: vec![],
+            shoe_weight_n: vec![],
+            ..run.clone()
+        },
+        GroundRun {
+            shoe_weight_n: vec![100.0, f64::NAN],
+            ..run.clone()
+        },
+        GroundRun {
+            shoe_x_m: vec![0.0, 0.0],
+            ..run.clone()
+        },
+        GroundRun {
+            tension_n: f64::NAN,
+            ..run.clone()
+        },
+        GroundRun {
+            width_m: 0.0,
+            ..run.clone()
+        },
+        GroundRun {
+            shoe_weight_n: vec![100.0],
+            ..run.clone()
+        },
+    ];
+    for r in &broken {
+        assert!(solve_ground_run(r, &good, &[], none).is_err(), "{r:?}");
+    }
+    let wheel = RunWheel {
+        radius_m: 0.3,
+        wrap: Wrap::None,
+    };
+    let nan_load = |_: usize, _: f64| {
+        Ok(WheelState {
+            load_n: f64::NAN,
+            x_m: 0.0,
+        })
+    };
+    assert!(solve_ground_run(&run, &good, &[wheel], nan_load).is_err());
+    let bad_wheel = RunWheel {
+        radius_m: f64::NAN,
+        ..wheel
+    };
+    let load = |_: usize, _: f64| {
+        Ok(WheelState {
+            load_n: 1000.0,
+            x_m: 0.0,
+        })
+    };
+    assert!(solve_ground_run(&run, &good, &[bad_wheel], load).is_err());
+}
