@@ -551,6 +551,23 @@ fn soil_lines(s: &tracksim_sim::SoilReport) -> String {
         100.0 * s.unloading_load_fraction,
         100.0 * s.memory_excess_rel
     ));
+    if let (Some(r), Some(v)) = (&s.reference, &s.vs_reference) {
+        out.push_str(&format!(
+            "against the 2D reference (mean sinkage {:.1} mm, max pad pressure {:.1} kPa, hull {:.1} mm lower than on rigid ground): mean sinkage {:+.1} %, shoes RMS {:.1} % of the mean over {} shoes, max pad pressure {:+.1} %, hull sinkage {:+.1} mm, pitch {:+.2}°\n",
+            1e3 * r.mean_sinkage_m,
+            1e-3 * r.max_pressure_pa,
+            1e3 * r.hull_sinkage_m,
+            100.0 * v.mean_sinkage_rel,
+            100.0 * v.shoe_sinkage_rms_rel,
+            v.shoes_compared,
+            100.0 * v.max_pressure_rel,
+            1e3 * v.hull_sinkage_diff_m,
+            v.hull_pitch_diff_deg
+        ));
+    }
+    if let Some(e) = &s.reference_error {
+        out.push_str(&format!("no 2D reference: {e}\n"));
+    }
     for (side, z, p) in [
         ("left", &s.shoe_sinkage_m.left, &s.shoe_pressure_pa.left),
         ("right", &s.shoe_sinkage_m.right, &s.shoe_pressure_pa.right),

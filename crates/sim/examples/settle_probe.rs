@@ -153,6 +153,24 @@ fn main() {
             100.0 * soil.unloading_load_fraction,
             100.0 * soil.memory_excess_rel
         );
+        if let (Some(r), Some(v)) = (&soil.reference, &soil.vs_reference) {
+            println!(
+                "reference: mean sinkage {:.1} mm, max pressure {:.0} kPa, hull sinkage {:.1} mm, pitch {:+.3}°; simulation against it: shoes RMS {:.1} % of the mean ({} shoes), mean sinkage {:+.1} %, max pressure {:+.1} %, hull sinkage {:+.1} mm, pitch {:+.3}°",
+                1e3 * r.mean_sinkage_m,
+                1e-3 * r.max_pressure_pa,
+                1e3 * r.hull_sinkage_m,
+                r.hull_pitch_deg,
+                100.0 * v.shoe_sinkage_rms_rel,
+                v.shoes_compared,
+                100.0 * v.mean_sinkage_rel,
+                100.0 * v.max_pressure_rel,
+                1e3 * v.hull_sinkage_diff_m,
+                v.hull_pitch_diff_deg
+            );
+        }
+        if let Some(e) = &soil.reference_error {
+            println!("no reference: {e}");
+        }
         // Node by node under the track: the sinkage against Bekker's at the node's own pressure
         // (the track's width as b): what the soil's memory adds beyond the pressure peaks.
         if let Some(t) = &scene.track {

@@ -62,7 +62,8 @@ pub use station::{
 };
 pub use terrain::{
     PadFootprint, PadGroundSource, PlatformDown, RigidGround, SOIL_MAX_OMEGA_DT,
-    SOIL_MAX_SINKAGE_M, SoilBodyState, SoilContact, SoilGround, SoilReport, SoilStability,
+    SOIL_MAX_SINKAGE_M, SoilBodyState, SoilContact, SoilGround, SoilReference, SoilReport,
+    SoilStability, SoilVsReference,
 };
 pub use track::{PadReading, TrackReport, TrackRun, TrackSideReport, WheelOnShoe};
 pub use verify::{VERIFY_HOLD_S, VERIFY_HULL_DRIFT_TOL_M, VERIFY_LOAD_TOL_REL, VerificationReport};

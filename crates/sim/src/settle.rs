@@ -457,7 +457,7 @@ impl Simulation {
                 max_track_speed_mps: self.has_track().then(|| window.max_track_speed()),
             },
             track: self.track_report(),
-            soil: self.soil_report(),
+            soil: self.soil_report_with_reference(),
             verification,
         }
     }

@@ -577,6 +577,48 @@ impl Simulation {
         }))
     }
 
+    /// [`Simulation::soil_report`] with, for a tracked vehicle, the independent 2D reference
+    /// and the comparison with it (two solves of `tracksim_statics::bekker_track`, a fraction of
+    /// a second): what a settle report carries.
+    pub fn soil_report_with_reference(&self) -> Option<SoilReport> {
+        let mut report = self.soil_report()?;
+        if self.tracks.is_empty() {
+            return Some(report);
+        }
+        let hull = self.hull_state();
+        let shoes = [Side::Left, Side::Right].map(|side| {
+            let lists = match side {
+                Side::Left => (&report.shoe_sinkage_m.left, &report.shoe_pressure_pa.left),
+                Side::Right => (&report.shoe_sinkage_m.right, &report.shoe_pressure_pa.right),
+            };
+            let x_m = self
+                .tracks
+                .iter()
+                .filter(|t| t.side == side)
+                .flat_map(|t| t.links.iter())
+                .map(|l| self.world.bodies[l.shoe].translation().x - hull.origin_m[0])
+                .collect();
+            crate::terrain::soil_reference::SimShoes {
+                x_m,
+                sinkage_m: lists.0.clone(),
+                pressure_pa: lists.1.clone(),
+            }
+        });
+        let state = crate::terrain::soil_reference::SimState {
+            shoes,
+            clearance_m: hull.clearance_m,
+            pitch_deg: hull.pitch_deg,
+        };
+        match crate::terrain::soil_reference::compare(&self.scene, &state) {
+            Ok((r, v)) => {
+                report.reference = Some(r);
+                report.vs_reference = Some(v);
+            }
+            Err(e) => report.reference_error = Some(e),
+        }
+        Some(report)
+    }
+
     /// Mean over the sides of the x distance between the first and last road wheel centres
     /// (world), m.
     fn road_wheel_span_m(&self) -> f64 {

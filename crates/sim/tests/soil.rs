@@ -206,6 +206,36 @@ fn tracked_paper_vehicle_settles_on_sandy_loam() {
         soil.mean_sinkage_m > z0,
         "mean sinkage below the uniform track's"
     );
+    // The 2D reference (issue 21, item 3) is in the report, its grid lined up with the simulated
+    // shoes: every reference shoe that carries load has a loaded simulated shoe within half a
+    // pitch (a wrong phase or frame would leave some unpaired). The figures are printed, not
+    // asserted: docs/soil.md, "Against the 2D reference", has them and why they differ.
+    let (reference, vs) = (
+        soil.reference.as_ref().expect("reference"),
+        soil.vs_reference.as_ref().expect("vs_reference"),
+    );
+    let loaded = [
+        &reference.shoe_sinkage_m.left,
+        &reference.shoe_sinkage_m.right,
+    ]
+    .iter()
+    .flat_map(|z| z.iter())
+    .filter(|z| **z > 0.0)
+    .count();
+    assert_eq!(vs.shoes_compared, loaded, "{vs:?}");
+    let pitch = scene("paper-7wheel-torsion-sandy-loam")
+        .track
+        .unwrap()
+        .pitch_m;
+    assert!(reference.shoe_offset_m.abs() <= pitch, "{reference:?}");
+    println!(
+        "against the 2D reference: mean sinkage {:+.1} %, shoes RMS {:.1} %, max pad pressure {:+.1} %, hull {:+.1} mm, pitch {:+.2}°",
+        100.0 * vs.mean_sinkage_rel,
+        100.0 * vs.shoe_sinkage_rms_rel,
+        100.0 * vs.max_pressure_rel,
+        1e3 * vs.hull_sinkage_diff_m,
+        vs.hull_pitch_diff_deg
+    );
 }
 
 /// Platform down on soil (issue 7): over the first 1.5 m of the sandy-loam drive-over, whenever the

@@ -7,6 +7,7 @@
 pub(crate) mod pad_source;
 pub(crate) mod rigid;
 pub(crate) mod soil;
+pub(crate) mod soil_reference;
 
 use rapier3d_f64::prelude::*;
 use tracksim_scene::Side;
@@ -17,6 +18,7 @@ pub use soil::{
     SOIL_MAX_OMEGA_DT, SOIL_MAX_SINKAGE_M, SoilBodyState, SoilContact, SoilGround, SoilReport,
     SoilStability,
 };
+pub use soil_reference::{SoilReference, SoilVsReference};
 
 use crate::error::SimError;
 

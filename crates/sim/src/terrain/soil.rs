@@ -623,6 +623,13 @@ pub struct SoilReport {
     /// Over those nodes, the memory's pressure minus the present one, as a fraction of the soil's
     /// load: how much harder than now the soil was once pressed.
     pub memory_excess_rel: f64,
+    /// The independent 2D reference for the tracked vehicle on this soil (in the settle report,
+    /// with a track; `None` elsewhere).
+    pub reference: Option<super::soil_reference::SoilReference>,
+    /// The settled state against [`SoilReport::reference`].
+    pub vs_reference: Option<super::soil_reference::SoilVsReference>,
+    /// Why a settle report has no reference, when it has none.
+    pub reference_error: Option<String>,
 }
 
 /// What the soil report needs of the vehicle.
@@ -746,6 +753,9 @@ impl SoilContact {
             },
             unloading_load_fraction: of_total(branches.unloading_n),
             memory_excess_rel: of_total(branches.memory_excess_n),
+            reference: None,
+            vs_reference: None,
+            reference_error: None,
         }
     }
 }
