@@ -431,9 +431,16 @@ impl Simulation {
             return None;
         }
         let (w, h, dt) = (&self.world, self.hull.handle, self.dt_s());
+        let wrenches = |t: &TrackSide| {
+            self.terrain
+                .soil
+                .as_ref()
+                .map(|s| s.shoe_wrenches(t.side, t.links.len()))
+                .unwrap_or_default()
+        };
         let mut sides = [
-            sensors::read_side(w, h, &self.tracks[0], dt),
-            sensors::read_side(w, h, &self.tracks[1], dt),
+            sensors::read_side(w, h, &self.tracks[0], dt, &wrenches(&self.tracks[0])),
+            sensors::read_side(w, h, &self.tracks[1], dt, &wrenches(&self.tracks[1])),
         ];
         if let Some(soil) = &self.terrain.soil {
             let area = self.tracks[0].track.pad_area_m2();
@@ -665,6 +672,12 @@ impl Simulation {
             time_s: self.time_s,
             distance_m: self.drive_distance_m(),
             soil_contact_n: self.terrain.shoe_soil_force_z_n(side.side, p.shoe),
+            soil_wrenches: self
+                .terrain
+                .soil
+                .as_ref()
+                .map(|s| s.shoe_wrenches(side.side, side.links.len()))
+                .unwrap_or_default(),
             body_name: &body_name,
         };
         Some(crate::track::pad::read(&self.world, side, p, &cx))

@@ -182,7 +182,7 @@ fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() 
 /// the wheels' spin damping aid (`SettlingAids::wheel_spin_damping_per_s`).
 #[test]
 fn tracked_paper_vehicle_settles_on_sandy_loam() {
-    let (_sim, r) = settle(&scene("paper-7wheel-torsion-sandy-loam"));
+    let (sim, r) = settle(&scene("paper-7wheel-torsion-sandy-loam"));
     println!(
         "settled {} at {:.2} s: {:?}",
         r.settled, r.settle_sim_s, r.diagnostics
@@ -206,6 +206,29 @@ fn tracked_paper_vehicle_settles_on_sandy_loam() {
         soil.mean_sinkage_m > z0,
         "mean sinkage below the uniform track's"
     );
+    // The chain's force balance counts the soil's forces on the shoes (external forces, not
+    // solver contacts): Newton on each loop, Σ external − m·a = 0, closes to a few tens of newtons
+    // as on rigid ground (measured 15 and 14 N a side; without the soil's forces it missed the
+    // soil's whole ~257 kN a side), and the idler's top strand stands within 5 % of the idler's
+    // balance (measured −1.9 % and −1.8 %; from the scene's own start −3.8 %, and −30 % without
+    // the soil's forces).
+    let t = sim.track_report().expect("track report");
+    for (res, top, bal) in [
+        (
+            t.loop_force_residual_n.left,
+            t.idler_top_strand_tension_n.left,
+            t.idler_balance_tension_n.left,
+        ),
+        (
+            t.loop_force_residual_n.right,
+            t.idler_top_strand_tension_n.right,
+            t.idler_balance_tension_n.right,
+        ),
+    ] {
+        println!("loop residual {res:.1} N, top strand {top:.0} N against the balance {bal:.0} N");
+        assert!(res < 100.0, "loop force residual {res} N");
+        assert!((top / bal - 1.0).abs() < 0.05, "top strand {top} vs {bal}");
+    }
     // The 2D reference (issue 21, item 3) is in the report, its grid lined up with the simulated
     // shoes: every reference shoe that carries load has a loaded simulated shoe within half a
     // pitch (a wrong phase or frame would leave some unpaired). The figures are printed, not

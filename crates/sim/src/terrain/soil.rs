@@ -172,6 +172,8 @@ pub struct SoilBodyState {
     pub peak_pressure_pa: f64,
     /// Mean pressure: vertical soil force over loaded area, Pa (0 off the soil).
     pub mean_pressure_pa: f64,
+    /// Moment of the soil on the body about its centre of mass, world frame, N·m.
+    pub moment_nm: [f64; 3],
 }
 
 /// The contact-modification hook: no rigid response from the ground over a soil patch.
@@ -436,6 +438,7 @@ impl SoilContact {
             let (f, m) = forces[k];
             let s = &mut self.states[k];
             s.force_n = [f.x, f.y, f.z];
+            s.moment_nm = [m.x, m.y, m.z];
             if s.contact_area_m2 > 0.0 {
                 s.mean_pressure_pa = f.z / s.contact_area_m2;
             }
@@ -556,6 +559,21 @@ impl SoilContact {
     }
 
     /// Each shoe's vertical soil force of the last step: (side, shoe index, N), in loop order.
+    /// The soil's force and moment (about the centre of mass, world frame) on each shoe of
+    /// `side`, indexed by shoe (zero off the soil): what the chain's force balance must count.
+    pub(crate) fn shoe_wrenches(&self, side: Side, shoes: usize) -> Vec<([f64; 3], [f64; 3])> {
+        let mut out = vec![([0.0; 3], [0.0; 3]); shoes];
+        for (owner, s) in self.states() {
+            if let SoilOwner::Shoe(sd, k) = owner
+                && sd == side
+                && k < shoes
+            {
+                out[k] = (s.force_n, s.moment_nm);
+            }
+        }
+        out
+    }
+
     pub(crate) fn shoe_forces_z_n(&self) -> impl Iterator<Item = (Side, usize, f64)> + '_ {
         self.states().filter_map(|(owner, s)| match owner {
             SoilOwner::Shoe(side, k) => Some((side, k, s.force_n[2])),

@@ -126,6 +126,9 @@ pub(crate) struct PadContext<'a> {
     pub(crate) distance_m: f64,
     /// The soil's vertical force on the pad's shoe in the last step, N.
     pub(crate) soil_contact_n: f64,
+    /// The soil's force and moment on each shoe of the pad's side (empty off soil), for the
+    /// chain's force balance ([`sensors::chain_forces`]).
+    pub(crate) soil_wrenches: Vec<([f64; 3], [f64; 3])>,
     /// The vehicle's body names, by handle.
     pub(crate) body_name: &'a dyn Fn(RigidBodyHandle) -> Option<&'a str>,
 }
@@ -167,7 +170,8 @@ pub(crate) fn read(
     });
 
     // Link tension: the mean of the two pin forces on the shoe along its pin line.
-    let ChainForces { force_n, dirs, .. } = sensors::chain_forces(world, cx.hull, side, dt);
+    let ChainForces { force_n, dirs, .. } =
+        sensors::chain_forces(world, cx.hull, side, dt, &cx.soil_wrenches);
     let nb = side.chain.len();
     let j = 2 * p.shoe;
     let (rear, front) = (force_n[(j + nb - 1) % nb], force_n[j]);

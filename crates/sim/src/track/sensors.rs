@@ -180,12 +180,15 @@ pub(crate) struct ChainForces {
     pub(crate) residual_n: f64,
 }
 
-/// Pin forces of one loop from every body's Newton–Euler balance over the last step.
+/// Pin forces of one loop from every body's Newton–Euler balance over the last step. `soil` is
+/// the soil's force and moment (about the centre of mass, world) on each shoe, indexed by shoe
+/// (empty off soil): applied as external forces, they are not among the solver's contacts.
 pub(crate) fn chain_forces(
     world: &PhysicsWorld,
     hull: RigidBodyHandle,
     side: &TrackSide,
     dt: f64,
+    soil: &[([f64; 3], [f64; 3])],
 ) -> ChainForces {
     let hr = *world.bodies[hull].rotation();
     let (ex, ey, ez) = (hr * Vector::X, hr * Vector::Y, hr * Vector::Z);
@@ -218,6 +221,12 @@ pub(crate) fn chain_forces(
             let (f, mm) = contact_wrench(world, *c, com, dt, true);
             fc += f;
             mc += mm;
+        }
+        if j % 2 == 0
+            && let Some((f, mm)) = soil.get(j / 2)
+        {
+            fc += Vector::new(f[0], f[1], f[2]);
+            mc += Vector::new(mm[0], mm[1], mm[2]);
         }
         // Weight from the real mass, inertia from rapier's (a settling connector's is larger).
         let net = fc + gravity * side.weight_mass_kg(j) - a * m;
@@ -289,13 +298,14 @@ pub(crate) fn read_side(
     hull: RigidBodyHandle,
     side: &TrackSide,
     dt: f64,
+    soil: &[([f64; 3], [f64; 3])],
 ) -> TrackSideReport {
     let ChainForces {
         dirs,
         tension_n: tension,
         residual_n: residual,
         ..
-    } = chain_forces(world, hull, side, dt);
+    } = chain_forces(world, hull, side, dt, soil);
     let nb = side.chain.len();
 
     let shoe_ground: Vec<f64> = side
