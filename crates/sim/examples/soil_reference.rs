@@ -18,6 +18,8 @@ use tracksim_sim::{SettleReport, SimOptions, Simulation};
 use tracksim_soil::named_soil;
 
 type Res<T = ()> = Result<T, Box<dyn std::error::Error>>;
+/// Shoes along the left track: (x in the hull frame, sinkage, pad pressure).
+type Shoes = Vec<(f64, f64, f64)>;
 
 const VEHICLES: [(&str, &str, u32); 3] = [
     ("paper-7wheel-torsion", "paper", 48),
@@ -35,7 +37,7 @@ struct Case {
     vehicle: &'static str,
     soil: &'static str,
     report: SettleReport,
-    left: Vec<(f64, f64, f64)>,
+    left: Shoes,
 }
 
 fn scene(file: &str, soil: &str, pgs: u32) -> Res<Scene> {
@@ -55,7 +57,7 @@ fn scene(file: &str, soil: &str, pgs: u32) -> Res<Scene> {
     Ok(s)
 }
 
-fn run(file: &str, soil: &str, pgs: u32) -> Res<(SettleReport, Vec<(f64, f64, f64)>)> {
+fn run(file: &str, soil: &str, pgs: u32) -> Res<(SettleReport, Shoes)> {
     let s = scene(file, soil, pgs)?;
     let opts = SimOptions {
         initial_pose: Some(tracksim_scene::InitialPose::Statics),
@@ -67,7 +69,7 @@ fn run(file: &str, soil: &str, pgs: u32) -> Res<(SettleReport, Vec<(f64, f64, f6
     let soil_r = r.soil.as_ref().ok_or("soil report")?;
     let x0 = sim.hull_state().origin_m[0];
     let n = s.track.as_ref().map_or(0, |t| t.shoes_per_side as usize);
-    let left: Vec<(f64, f64, f64)> = sim
+    let left: Shoes = sim
         .shoe_positions_m()
         .iter()
         .take(n)
