@@ -5,13 +5,26 @@
 //!
 //! # Model
 //!
-//! - **The ground run of each side is a chain of rigid flat shoes** at the track's pitch along
-//!   world x, each with the grid's footprint `pad_length_m × width_m` and the grid's Bekker width
-//!   `b = width_m`, carrying a uniform Bekker pressure `p = (k_c/b + k_φ)·zₖⁿ` at its sinkage `zₖ`
-//!   (the depth of its ground face below the undisturbed surface). **Loading branch only**: the
-//!   reference loads the soil monotonically from its undisturbed surface, so no node unloads and no
-//!   `K_e` branch is needed. The shoes translate vertically and stay level (small slopes); their
-//!   horizontal positions are fixed at rest.
+//! - **The ground run of each side is a chain of rigid shoes** at the track's pitch along world
+//!   x, each with the grid's footprint `pad_length_m × width_m` and the grid's Bekker width
+//!   `b = width_m`, **loading branch only**: the reference loads the soil monotonically from its
+//!   undisturbed surface, so no node unloads and no `K_e` branch is needed. Horizontal positions are
+//!   fixed at rest (small slopes). Two shoe models ([`ShoeModel`]):
+//!   - **Pitching** (the default): the chain is a string of rigid links pinned at the midpoints
+//!     between the shoe centres (±pitch/2; the end pins half a spacing beyond the end shoes). The
+//!     double-pin track's connector is taken as a point (the pins of two neighbours coincide) and
+//!     its rubber bushings (`bushing_stiffness_nm_per_rad`, unused by the shipped scenes) are left
+//!     out. Shoe `k` between pins of depth `yₖ`, `yₖ₊₁` has depth `d(x)` linear along its pad and
+//!     carries Bekker's `p = (k_c/b + k_φ)·d₊ⁿ` at each point of it (zero where the pad is above
+//!     the surface), integrated over the pad by 16-point Gauss–Legendre, graded (`t = τ²`) towards
+//!     a surface crossing. Its balance (force and moment) takes the soil, its weight (at its
+//!     centre), the pins (the neighbours and the horizontal tension `H` at both pins: `H·Δy/ℓ` per
+//!     link) and a wheel's vertical contact force at the contact point. Reported sinkage: the depth
+//!     at the shoe's centre; pressure: its force over the pad area; also its pitch and the peak
+//!     (deepest point's) pressure.
+//!   - **Level** (the first model, kept for comparison): the shoes translate vertically and stay
+//!     level, a uniform pressure each; the tension couples the shoe centres,
+//!     `A·p(zₖ) + H·[(zₖ − zₖ₋₁)/Δx₋ + (zₖ − zₖ₊₁)/Δx₊] = wₖ + λₖ`.
 //! - **Which shoes**: the grid lies on the statics with the track's ground run, between the
 //!   contact points of the side's end road wheels on rigid ground (span `L`): shoes at the pitch,
 //!   centred on its midpoint and shifted by [`SoilTrackOptions::shoe_offset_m`] (the chain's
@@ -19,29 +32,33 @@
 //!   pitch beyond each end wheel's contact, so that each end wheel has a shoe on either side of its
 //!   centre. Together they weigh what the statics with the track put on the ground
 //!   (`ground_run_weight_n`), shared equally, so that the loop's weight is counted once.
-//! - **Tension**: the chain carries a horizontal tension `H`, constant along it (no shear, at
-//!   rest). Shoe `k`'s vertical balance:
-//!   `A·p(zₖ) + H·[(zₖ − zₖ₋₁)/Δx₋ + (zₖ − zₖ₊₁)/Δx₊] = wₖ + λₖ`, with `wₖ` its weight and `λₖ`
-//!   the push of a road wheel. `H` is the statics with the track's ground-run tension (the mean of
-//!   its two ends), or, given by the caller, the statics with the track is solved with that
-//!   tension at both strands of both sprockets ([`solve_with_track_tensions`]) and its ground-run
-//!   tension used.
+//! - **Tension**: `H` is the statics with the track's ground-run tension (the mean of its two
+//!   ends), or, given by the caller, the statics with the track is solved with that tension at both
+//!   strands of both sprockets ([`solve_with_track_tensions`]) and its ground-run tension used.
 //! - **End conditions** (the choice): the chain leaves the ground run round the end road wheels
 //!   ([`Wrap`]): a shoe beyond an end wheel's centre, within its radius, is wrapped on it, held on
-//!   its circle (`zₖ = s − (R − √(R² − δ²))`, its reaction on the wheel of either sign); the last
-//!   shoe has one neighbour, and the rest of the wrap and the strand act on the wheel only, with
-//!   the statics with the track's strand force on it (wrap weight, strand pull along the statics'
-//!   strand direction at its tension, and the ground run's pull). So the strands' directions and
-//!   tensions are those of the statics with the track; the strands' shoes beyond the wrap do not
-//!   touch the soil.
+//!   its circle (level: at the circle's height over its span; pitching: its pad tangent to the
+//!   circle, free to roll on it), its reaction on the wheel of either sign; the chain's end pin
+//!   is free (pitching: with `H` on it), and the rest of the wrap and the strand act on the wheel
+//!   only, with the statics with the track's strand force on it (wrap weight, strand pull along the
+//!   statics' strand direction at its tension, and the ground run's pull). **The strands' shoes
+//!   beyond the grid are not modelled**: where they are (the wrap's arc up to the strand's tangent
+//!   point, then the strand's line) and what holds them (the strand's tension, shared with the
+//!   idler or sprocket) are the loop's geometry at the sunk pose, which the reference does not
+//!   re-solve. [`SoilTrackSide::pin_depth_m`]'s ends say whether they would reach the soil: on the
+//!   M113 and the paper vehicle the chain's end pins are 26–145 mm deep, so the next shoe on the
+//!   wrap would start in the soil; on the hybrid on sandy loam and clay they are above it.
 //! - **Road wheels** are rigid circles of radius `R`; the pad bottom directly under a wheel lies
 //!   `R + thickness` (steel pad + rubber pad) below its centre, as in the statics with the track.
-//!   The wheel's sinkage `s` is the depth of that point. A level shoe whose wheel path spans
-//!   `[xₖ ± pad_length/2]` cannot be above the wheel's circle: `zₖ ≥ s − (R − √(R² − δ²))`, `δ` the
-//!   horizontal distance from the wheel centre to the nearest point of the span (each shoe checks
-//!   its nearest wheel); with `λₖ ≥ 0` and `λₖ·gap = 0` (complementarity). A wheel over the gap
-//!   between two pads rests on their ends and sits up to `R − √(R² − δ²)` lower than on a pad (0.74
-//!   mm on the M113): the chain's phase moves the peak pressures (below).
+//!   The wheel's sinkage `s` is the depth of its circle's lowest point (on a level pad: the pad
+//!   bottom under its centre). Each shoe checks its nearest wheel (by centre): its pad's top face
+//!   cannot be inside the circle. Level: `zₖ ≥ s − (R − √(R² − δ²))`, `δ` the horizontal distance
+//!   from the wheel centre to the nearest point of the span. Pitching: the gap is the least depth
+//!   difference between the pad and the circle's lower arc over the pad, at the point where the
+//!   arc's slope is the pad's (`u = −R·θ/√(1 + θ²)` from the wheel centre) or at the pad's nearer
+//!   end; the wheel's vertical force acts there. Complementarity: `λₖ ≥ 0`, `λₖ·gap = 0`. A wheel
+//!   over the gap between two pads rests on their ends: the chain's phase moves the peak pressures
+//!   (below).
 //! - **Suspension**: each wheel's push on the chain is its arm's ground push at the arm angle that
 //!   puts its centre where the sinkage `s` says ([`crate::contact_angle_at`] with a support at
 //!   world height `−s`), from the arm's virtual work with the strands' force on the wheel (the
@@ -54,23 +71,29 @@
 //!   symmetric vehicle the roll comes out 0.
 //!
 //! Per evaluation of a hull pose, each side is an inner problem: for given wheel sinkages the
-//! shoes minimise the convex energy `Σ A·k·zₖⁿ⁺¹/(n+1) − wₖ·zₖ + Σ H·(zₖ₊₁ − zₖ)²/(2Δx)` under the
-//! wheels' bounds (a projected Newton on the tridiagonal Hessian, Armijo line search), which gives
-//! each wheel's reaction `Σλₖ`; Newton on the wheel sinkages (finite-difference Jacobian, line
-//! search) then makes every reaction equal the wheel's push from its arm. Non-finite values never
-//! count as converged.
+//! shoes minimise a convex energy (soil `∫ k·d₊ⁿ⁺¹/(n+1)`, weights, the tension's `H·Δy²/(2ℓ)`)
+//! under the wheels' contacts. Level: a projected Newton on the tridiagonal Hessian (the contacts
+//! are bounds). Pitching: the contacts' gaps are concave in the pins' depths, so an augmented
+//! Lagrangian (multiplier rounds, the penalty raised when a round is slow) with Newton on the
+//! pins (tridiagonal; the line's minimum by the root of the directional derivative, which the
+//! energy's rounding cannot hide). Each wheel's reaction is the sum of its contacts' forces;
+//! Newton on the wheel sinkages (finite-difference Jacobian, line search) then makes every
+//! reaction equal the wheel's push from its arm. Non-finite values never count as converged.
 //!
-//! Not modelled: unloading (`K_e`; the load is monotonic), shear and the soil's horizontal force,
-//! the shoes' pitch under a wheel (each stays level, so a wheel on a pad's end loads the whole pad
-//! evenly), the strand's shoes beyond the wrap touching the soil, bulldozing, the loop's geometry
-//! at the sunk pose (the track's forces are the rigid-ground ones).
+//! Not modelled: unloading (`K_e`; the load is monotonic), shear and the soil's horizontal force
+//! (and the contact force's horizontal part on a tilted pad), the strands' shoes beyond the wrapped
+//! ones, bulldozing, the loop's geometry at the sunk pose (the track's forces are the rigid-ground
+//! ones). On a very stiff soil the pitching chain is not the statics with the track: pinned links
+//! whose pads are shorter than the pitch lever on their pads' ends.
 //!
 //! Measured (tests `crates/statics/tests/bekker_track.rs`): the plate and the uniformly loaded
-//! chain within 1e-12 of `(W/(A·k))^(1/n)`; the wheel on a Winkler belt within 1.3e-5 of its closed
-//! form; the soil carries the shipped vehicles' weight to 3e-11. The chain's phase matters: in
-//! quarter-pitch steps of [`SoilTrackOptions::shoe_offset_m`] the M113 on sandy loam gives a mean
-//! sinkage of 31.8–34.3 mm, a peak shoe pressure of 190–211 kPa and a pitch of −0.34…+0.12°; the
-//! paper vehicle 17.0–17.9 mm, 150–158 kPa. One solve takes about 0.2–0.3 s (release).
+//! chain within 1e-9 of `(W/(A·k))^(1/n)` (a centred load: pitch 0); a shoe under an off-centre
+//! load on a Winkler soil within 1e-9 of the rigid plate's closed form, in full and in part
+//! contact; the level wheel on a Winkler belt within 1.3e-5 of its closed form; the soil carries
+//! the shipped vehicles' weight to 8e-11 (both models). Against level shoes, pitching ones give
+//! the same mean sinkage on the M113 and on dry sand, 5–30 % more on the paper vehicle and the
+//! hybrid on sandy loam and clay, 4–15 mm more hull sinkage and 3–20 % more peak pad pressure
+//! (docs/soil.md). One solve takes about 0.3–2 s (release).
 
 use nalgebra::{Vector2, Vector3};
 use tracksim_scene::{Scene, Side, Station, Vehicle};
@@ -86,7 +109,10 @@ use crate::{
 };
 
 /// The model's name, as [`SoilTrackEquilibrium::model`] reports it.
-pub const MODEL: &str = "bekker-track-2d: per side a tensioned chain of rigid level shoes on Bekker loading (b = track width, pad footprint), rigid road wheels on their arms' spring laws, hull heave/pitch/roll; track forces on the running gear from the statics with the track";
+pub const MODEL: &str = "bekker-track-2d: per side a tensioned chain of rigid pitching shoes pinned at the midpoints between them, Bekker loading at each point of a pad (b = track width, pad footprint), rigid road wheels on their arms' spring laws, hull heave/pitch/roll; track forces on the running gear from the statics with the track";
+
+/// The level-shoe model's name ([`ShoeModel::Level`]).
+pub const MODEL_LEVEL: &str = "bekker-track-2d-level: per side a tensioned chain of rigid level shoes on Bekker loading (b = track width, pad footprint), rigid road wheels on their arms' spring laws, hull heave/pitch/roll; track forces on the running gear from the statics with the track";
 
 /// One side's ground run: the shoes, the soil's footprint and the tension.
 #[derive(Clone, Debug, PartialEq)]
@@ -142,8 +168,17 @@ pub struct WheelState {
 pub struct GroundRunSolution {
     /// Per shoe, depth of the ground face below the undisturbed surface, m.
     pub shoe_sinkage_m: Vec<f64>,
-    /// Per shoe, Bekker pressure on its ground face, Pa.
+    /// Per shoe, the soil's force on it over its pad area (its mean pressure), Pa.
     pub shoe_pressure_pa: Vec<f64>,
+    /// Per shoe, the Bekker pressure at its deepest point, Pa (level shoes: the mean).
+    pub shoe_peak_pressure_pa: Vec<f64>,
+    /// Per shoe, its pitch: `atan` of its depth's slope along +x (positive: deeper towards +x),
+    /// rad (level shoes: 0).
+    pub shoe_pitch_rad: Vec<f64>,
+    /// Pitching shoes: the pins' depths below the undisturbed surface, `shoe_x_m`'s order, one
+    /// more than the shoes (the ends: the chain's outer pins), m. Level shoes: per pin the
+    /// sinkage of the shoe after it (the last: of the last shoe).
+    pub pin_depth_m: Vec<f64>,
     /// Per wheel, depth of the pad bottom under its centre (see [`RunWheel`]), m.
     pub wheel_sinkage_m: Vec<f64>,
     /// Per wheel, its push on the chain (= the shoes' reaction), N.
@@ -460,6 +495,460 @@ fn bounds(
     (lb, owner, fixed)
 }
 
+/// Which shoe model the ground run uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ShoeModel {
+    /// Each shoe a rigid link of the chain, pinned to its neighbours at the midpoints between the
+    /// shoe centres, free to pitch: Bekker at each point of its pad.
+    #[default]
+    Pitching,
+    /// Each shoe level, a uniform pressure; the tension couples the shoe centres (the first model).
+    Level,
+}
+
+/// Gauss–Legendre nodes and weights on [0, 1].
+fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let (mut x, mut w) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for i in 0..n {
+        let mut t = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, t);
+            for j in 2..=n {
+                let p2 = ((2 * j - 1) as f64 * t * p1 - (j - 1) as f64 * p0) / j as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (t * p1 - p0) / (t * t - 1.0);
+            let dt = p1 / dp;
+            t -= dt;
+            if dt.abs() < 1e-16 {
+                break;
+            }
+        }
+        x.push(0.5 * (1.0 - t));
+        w.push(1.0 / ((1.0 - t * t) * dp * dp));
+    }
+    (x, w)
+}
+
+/// A wheel's contact with one pitching shoe.
+#[derive(Clone, Copy, Debug)]
+struct Contact {
+    shoe: usize,
+    wheel: usize,
+    /// Wheel centre along the ground, m.
+    x_m: f64,
+    /// The wheel's sinkage `s` (the depth of its circle's lowest point), m.
+    sinkage_m: f64,
+    radius_m: f64,
+    /// Held on the circle (a wrapped shoe: reaction of either sign).
+    held: bool,
+}
+
+/// The soil on one pitching shoe.
+struct ShoeSoil {
+    energy: f64,
+    /// Upward force lumped on the shoe's two pins, N.
+    pin_force: [f64; 2],
+    hessian: [[f64; 2]; 2],
+    /// Total upward force, N.
+    force: f64,
+    /// Submerged share of the pad.
+    wet: f64,
+}
+
+/// The ground run as a chain of rigid pitching links: shoe `k` runs between pins `k` and `k + 1`
+/// (depths `y`), the pins at the midpoints between the shoe centres (the end pins half a spacing
+/// beyond the end shoes; a lone shoe's at its pad's ends).
+struct Links<'a> {
+    run: &'a GroundRun,
+    /// `k_c + b·k_φ`: the force per unit length along x at unit depth.
+    kb: f64,
+    n: f64,
+    pins: Vec<f64>,
+    /// `H/|ℓ|` per link.
+    link: Vec<f64>,
+    scale: f64,
+    /// A shoe's soil stiffness at the run's uniform sinkage, N/m.
+    stiffness: f64,
+    gx: Vec<f64>,
+    gw: Vec<f64>,
+}
+
+impl<'a> Links<'a> {
+    fn new(chain: &Chain<'a>) -> Links<'a> {
+        let run = chain.run;
+        let x = &run.shoe_x_m;
+        let m = x.len();
+        let mut pins = Vec::with_capacity(m + 1);
+        if m == 1 {
+            pins.push(x[0] - 0.5 * run.pad_length_m);
+            pins.push(x[0] + 0.5 * run.pad_length_m);
+        } else {
+            pins.push(x[0] - 0.5 * (x[1] - x[0]));
+            for k in 1..m {
+                pins.push(0.5 * (x[k - 1] + x[k]));
+            }
+            pins.push(x[m - 1] + 0.5 * (x[m - 1] - x[m - 2]));
+        }
+        let link = pins
+            .windows(2)
+            .map(|p| run.tension_n / (p[1] - p[0]).abs())
+            .collect();
+        let (gx, gw) = gauss_legendre(16);
+        Links {
+            run,
+            kb: chain.modulus * run.width_m,
+            n: chain.n,
+            pins,
+            link,
+            scale: chain.scale,
+            stiffness: chain.soil_stiffness(chain.z_scale),
+            gx,
+            gw,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.run.shoe_x_m.len()
+    }
+
+    /// Shoe `k`'s pin weights at `ξ` along x from its centre.
+    fn shape(&self, k: usize, xi: f64) -> [f64; 2] {
+        let n1 = (self.run.shoe_x_m[k] + xi - self.pins[k]) / (self.pins[k + 1] - self.pins[k]);
+        [1.0 - n1, n1]
+    }
+
+    fn depth(&self, k: usize, xi: f64, y: &[f64]) -> f64 {
+        let s = self.shape(k, xi);
+        s[0] * y[k] + s[1] * y[k + 1]
+    }
+
+    /// Depth slope along +x of shoe `k`.
+    fn slope(&self, k: usize, y: &[f64]) -> f64 {
+        (y[k + 1] - y[k]) / (self.pins[k + 1] - self.pins[k])
+    }
+
+    /// The soil on shoe `k`: Bekker at each point of the pad, `b·∫ k·d₊ⁿ dx` by 16-point
+    /// Gauss–Legendre over its submerged part (graded `t = τ²` towards a surface crossing, so the
+    /// `dⁿ` edge is resolved; exact for `n` = 1).
+    fn soil(&self, k: usize, y: &[f64]) -> ShoeSoil {
+        let l = self.run.pad_length_m;
+        let (da, db) = (self.depth(k, -0.5 * l, y), self.depth(k, 0.5 * l, y));
+        let mut out = ShoeSoil {
+            energy: 0.0,
+            pin_force: [0.0; 2],
+            hessian: [[0.0; 2]; 2],
+            force: 0.0,
+            wet: 0.0,
+        };
+        let (t0, t1, graded_up) = if da > 0.0 && db > 0.0 {
+            (0.0, 1.0, None)
+        } else if da <= 0.0 && db <= 0.0 {
+            return out;
+        } else {
+            let tc = da / (da - db);
+            if db > 0.0 {
+                (tc, 1.0, Some(true))
+            } else {
+                (0.0, tc, Some(false))
+            }
+        };
+        out.wet = t1 - t0;
+        let n = self.n;
+        for (&g, &w) in self.gx.iter().zip(&self.gw) {
+            let (t, dt) = match graded_up {
+                None => (g, w),
+                Some(true) => (t0 + (t1 - t0) * g * g, 2.0 * (t1 - t0) * g * w),
+                Some(false) => (t1 - (t1 - t0) * g * g, 2.0 * (t1 - t0) * g * w),
+            };
+            let xi = (t - 0.5) * l;
+            let s = self.shape(k, xi);
+            let d = (s[0] * y[k] + s[1] * y[k + 1]).max(0.0);
+            if d <= 0.0 {
+                continue;
+            }
+            let wx = dt * l * self.kb;
+            let p = d.powf(n);
+            out.energy += wx * p * d / (n + 1.0);
+            out.force += wx * p;
+            let dp = n * p / d;
+            for i in 0..2 {
+                out.pin_force[i] += wx * p * s[i];
+                for j in 0..2 {
+                    out.hessian[i][j] += wx * dp * s[i] * s[j];
+                }
+            }
+        }
+        out
+    }
+
+    /// The gap of contact `c` at pins `y` (the pad's top face against the wheel's circle: the
+    /// smallest depth difference between the pad and the circle's lower arc over the pad), its
+    /// gradient, its rolling curvature (`−∂²gap/∂θ²`, 0 at a pad's end) and the contact point.
+    fn gap(&self, c: &Contact, y: &[f64]) -> (f64, [f64; 2], f64, f64) {
+        let k = c.shoe;
+        let (xk, half, r) = (
+            self.run.shoe_x_m[k],
+            0.5 * self.run.pad_length_m,
+            c.radius_m,
+        );
+        let theta = self.slope(k, y);
+        let root = (1.0 + theta * theta).sqrt();
+        let free = c.x_m - r * theta / root - xk;
+        let xi = free.clamp(-half, half);
+        let u = ((xk - c.x_m) + xi).clamp(-r, r);
+        // `s − (R − √(R² − u²))`, without the cancellation of `R`.
+        let arc = c.sinkage_m - u * u / (r + (r * r - u * u).max(0.0).sqrt());
+        let s = self.shape(k, xi);
+        let gap = s[0] * y[k] + s[1] * y[k + 1] - arc;
+        let roll = if free.abs() < half {
+            r / root.powi(3) / (self.pins[k + 1] - self.pins[k]).powi(2)
+        } else {
+            0.0
+        };
+        (gap, s, roll, xi)
+    }
+
+    /// The augmented Lagrangian with multipliers `lam` and penalty `rho`: its value, gradient,
+    /// tridiagonal Hessian (diagonal, off-diagonal), the multipliers' update and a force floor.
+    #[allow(clippy::type_complexity)]
+    fn lagrangian(
+        &self,
+        y: &[f64],
+        cons: &[Contact],
+        lam: &[f64],
+        rho: f64,
+        hessian: bool,
+    ) -> (f64, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, f64) {
+        let m = self.len();
+        let mut e = 0.0;
+        let mut g = vec![0.0; m + 1];
+        let (mut dg, mut off) = (vec![0.0; m + 1], vec![0.0; m]);
+        let mut floor: f64 = 0.0;
+        for k in 0..m {
+            let soil = self.soil(k, y);
+            let w = self.run.shoe_weight_n[k];
+            let s0 = self.shape(k, 0.0);
+            e += soil.energy - w * (s0[0] * y[k] + s0[1] * y[k + 1]);
+            let dy = y[k + 1] - y[k];
+            e += 0.5 * self.link[k] * dy * dy;
+            for i in 0..2 {
+                g[k + i] += soil.pin_force[i] - w * s0[i];
+            }
+            g[k] -= self.link[k] * dy;
+            g[k + 1] += self.link[k] * dy;
+            floor = floor.max(soil.force + w + (self.link[k] * dy).abs());
+            if hessian {
+                // Where the pad is out of the soil, the stiffness at the run's uniform sinkage
+                // (Newton's step only; the energy is the soil's).
+                let extra = if soil.wet > 0.0 {
+                    0.0
+                } else {
+                    1e-6 * self.stiffness
+                };
+                dg[k] += soil.hessian[0][0] + self.link[k] + extra;
+                dg[k + 1] += soil.hessian[1][1] + self.link[k] + extra;
+                off[k] += soil.hessian[0][1] - self.link[k];
+            }
+        }
+        let mut mu = vec![0.0; cons.len()];
+        for (j, c) in cons.iter().enumerate() {
+            let (gap, a, roll, _) = self.gap(c, y);
+            let k = c.shoe;
+            let v = lam[j] - rho * gap;
+            let (active, mj) = if c.held {
+                e += -lam[j] * gap + 0.5 * rho * gap * gap;
+                (true, v)
+            } else {
+                let vp = v.max(0.0);
+                e += (vp * vp - lam[j] * lam[j]) / (2.0 * rho);
+                (v > 0.0, vp)
+            };
+            mu[j] = mj;
+            floor = floor.max(mj.abs());
+            g[k] -= mj * a[0];
+            g[k + 1] -= mj * a[1];
+            if hessian && active {
+                let rl = mj.max(0.0) * roll;
+                dg[k] += rho * a[0] * a[0] + rl;
+                dg[k + 1] += rho * a[1] * a[1] + rl;
+                off[k] += rho * a[0] * a[1] - rl;
+            }
+        }
+        (e, g, dg, off, mu, floor)
+    }
+
+    /// Newton on the augmented Lagrangian at fixed multipliers, from `y`.
+    fn inner(
+        &self,
+        y: &mut Vec<f64>,
+        cons: &[Contact],
+        lam: &[f64],
+        rho: f64,
+    ) -> Result<Vec<f64>, StaticsError> {
+        let tol0 = 1e-13 * self.scale;
+        let norm = |g: &[f64]| g.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let (mut e0, mut g, mut dg, mut off, mut mu, mut floor) =
+            self.lagrangian(y, cons, lam, rho, true);
+        let (mut best, mut stall) = (f64::INFINITY, 0);
+        let depth = cons.iter().map(|c| c.sinkage_m.abs()).fold(0.0, f64::max);
+        for iteration in 0..300 {
+            let pg = norm(&g);
+            let depth = y.iter().map(|v| v.abs()).fold(depth, f64::max);
+            if !pg.is_finite() || !e0.is_finite() {
+                return Err(invalid("the pitching shoes' balance became non-finite"));
+            }
+            let tol = tol0
+                .max(1e-14 * floor)
+                .max(8.0 * rho * f64::EPSILON * depth);
+            if pg <= tol {
+                return Ok(mu);
+            }
+            if pg < best {
+                best = pg;
+                stall = 0;
+            } else {
+                stall += 1;
+            }
+            // Stalled, or creeping at a kink (a contact or a pad's edge at the surface), within
+            // the rounding's reach.
+            if (stall >= 5 || iteration >= 50) && pg <= 1e3 * tol {
+                return Ok(mu);
+            }
+            let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
+            let dy = thomas(&dg, &off, &rhs);
+            let dot = |g: &[f64]| -> f64 { g.iter().zip(&dy).map(|(a, b)| a * b).sum() };
+            let at = |alpha: f64| {
+                let trial: Vec<f64> = y.iter().zip(&dy).map(|(a, b)| a + alpha * b).collect();
+                let l = self.lagrangian(&trial, cons, lam, rho, true);
+                (trial, l)
+            };
+            // The full step if it shrinks the gradient or still descends; else the line's minimum
+            // (the root of the directional derivative, monotone on the convex Lagrangian; the
+            // energy's rounding would hide the decrease near the solution).
+            let (mut trial, mut l) = at(1.0);
+            let d1 = dot(&l.1);
+            if !(l.0.is_finite() && (norm(&l.1) < 0.9 * pg || d1 <= 0.0)) {
+                let (mut a, mut da) = (0.0, dot(&g));
+                let (mut b, mut db) = (1.0, if d1.is_finite() { d1 } else { f64::INFINITY });
+                if da.is_nan() || da >= 0.0 {
+                    if pg <= 1e3 * tol {
+                        return Ok(mu);
+                    }
+                    return Err(invalid(format!(
+                        "the pitching shoes' balance found no descent (residual {pg:.3e} N)"
+                    )));
+                }
+                for _ in 0..60 {
+                    let c = if db.is_finite() {
+                        (a - da * (b - a) / (db - da)).clamp(a + 0.01 * (b - a), b - 0.01 * (b - a))
+                    } else {
+                        0.5 * (a + b)
+                    };
+                    (trial, l) = at(c);
+                    let dc = dot(&l.1);
+                    if !(l.0.is_finite() && dc.is_finite()) {
+                        (b, db) = (c, f64::INFINITY);
+                        continue;
+                    }
+                    if dc.abs() <= 1e-3 * da.abs() || (b - a) <= 1e-12 {
+                        break;
+                    }
+                    if dc < 0.0 {
+                        (a, da) = (c, dc);
+                    } else {
+                        (b, db) = (c, dc);
+                    }
+                }
+            }
+            *y = trial;
+            (e0, g, dg, off, mu, floor) = l;
+        }
+        Err(invalid(format!(
+            "the pitching shoes' balance did not converge in 300 iterations (residual {:.3e} N, best {best:.3e} N, tolerance {:.3e} N)",
+            norm(&g),
+            tol0.max(1e-14 * floor)
+        )))
+    }
+
+    /// The pins' depths and the contacts' reactions: the augmented Lagrangian's multiplier loop.
+    fn solve(
+        &self,
+        cons: &[Contact],
+        y: &mut Vec<f64>,
+        lam: &mut Vec<f64>,
+    ) -> Result<(), StaticsError> {
+        let base = self.stiffness + self.link.iter().cloned().fold(0.0, f64::max);
+        let mut rho = 1e2 * base;
+        let tol = 1e-13 * self.scale;
+        let mut last = f64::INFINITY;
+        for round in 0..100 {
+            let mu = self.inner(y, cons, lam, rho)?;
+            let change = mu
+                .iter()
+                .zip(lam.iter())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            *lam = mu;
+            // The rounding of a gap, times the penalty.
+            let depth = y
+                .iter()
+                .chain(cons.iter().map(|c| &c.sinkage_m))
+                .map(|v| v.abs())
+                .fold(0.0, f64::max);
+            let floor = 8.0 * rho * f64::EPSILON * depth;
+            let tol = tol
+                .max(1e-14 * lam.iter().map(|v| v.abs()).fold(0.0, f64::max))
+                .max(floor);
+            if change <= tol || (round > 20 && change >= last && change <= 1e3 * tol) {
+                return Ok(());
+            }
+            // Slow rounds (a stiffer contact than the shoe's own soil, or a contact switching):
+            // a stiffer penalty.
+            if change > 0.25 * last && rho < 1e6 * base {
+                rho *= 10.0;
+            }
+            last = change;
+        }
+        Err(invalid(
+            "the pitching shoes' contact forces did not converge in 100 rounds",
+        ))
+    }
+}
+
+/// The pitching shoes' contacts with the wheels at sinkages `s` and positions `x`: each shoe with
+/// its nearest wheel (by centre), if the pad comes within the wheel's radius; held on the circle
+/// beyond a wheel that the chain wraps ([`Wrap`]).
+fn contacts(run: &GroundRun, wheels: &[RunWheel], s: &[f64], x: &[f64]) -> Vec<Contact> {
+    let half = 0.5 * run.pad_length_m;
+    let mut out = Vec::new();
+    for (k, &xs) in run.shoe_x_m.iter().enumerate() {
+        let near =
+            (0..wheels.len()).min_by(|&a, &b| (xs - x[a]).abs().total_cmp(&(xs - x[b]).abs()));
+        if let Some(w) = near {
+            let r = wheels[w].radius_m;
+            let delta = ((xs - x[w]).abs() - half).max(0.0);
+            if delta < r {
+                out.push(Contact {
+                    shoe: k,
+                    wheel: w,
+                    x_m: x[w],
+                    sinkage_m: s[w],
+                    radius_m: r,
+                    held: match wheels[w].wrap {
+                        Wrap::None => false,
+                        Wrap::TowardsPlusX => xs > x[w],
+                        Wrap::TowardsMinusX => xs < x[w],
+                    },
+                });
+            }
+        }
+    }
+    out
+}
+
 /// The wheels' relative reaction residuals, the shoes' sinkages and the wheels' states.
 type RunEvaluation = (Vec<f64>, Vec<f64>, Vec<WheelState>);
 
@@ -470,6 +959,17 @@ pub fn solve_ground_run(
     run: &GroundRun,
     soil: &Soil,
     wheels: &[RunWheel],
+    law: impl Fn(usize, f64) -> Result<WheelState, StaticsError>,
+) -> Result<GroundRunSolution, StaticsError> {
+    solve_ground_run_with(run, soil, wheels, ShoeModel::Pitching, law)
+}
+
+/// [`solve_ground_run`] with the given shoe model.
+pub fn solve_ground_run_with(
+    run: &GroundRun,
+    soil: &Soil,
+    wheels: &[RunWheel],
+    model: ShoeModel,
     law: impl Fn(usize, f64) -> Result<WheelState, StaticsError>,
 ) -> Result<GroundRunSolution, StaticsError> {
     for w in wheels {
@@ -495,27 +995,68 @@ pub fn solve_ground_run(
     let chain = Chain::new(run, soil, states0.iter().map(|s| s.load_n.abs()).sum())?;
     let m = chain.len();
     // The shoes start each on its own weight.
-    let start: Vec<f64> = run
+    let start_z: Vec<f64> = run
         .shoe_weight_n
         .iter()
         .map(|w| (w / (chain.area * chain.modulus)).powf(1.0 / chain.n))
         .collect();
+    let links = Links::new(&chain);
+    // The inner state: the level shoes' sinkages, or the pins' depths and each shoe's contact
+    // reaction.
+    let start: Vec<f64> = match model {
+        ShoeModel::Level => start_z.clone(),
+        ShoeModel::Pitching => {
+            let mut y: Vec<f64> = (0..=m)
+                .map(|j| {
+                    let (a, b) = (j.saturating_sub(1), j.min(m - 1));
+                    0.5 * (start_z[a] + start_z[b])
+                })
+                .collect();
+            y.extend(std::iter::repeat_n(0.0, m));
+            y
+        }
+    };
+    // The shoes for wheel sinkages `s` at `x`, from `warm`: each wheel's reaction and the state.
+    let shoes =
+        |s: &[f64], x: &[f64], warm: &[f64]| -> Result<(Vec<f64>, Vec<f64>), StaticsError> {
+            let mut reaction = vec![0.0; nw];
+            match model {
+                ShoeModel::Level => {
+                    let (lb, owner, fixed) = bounds(run, wheels, s, x);
+                    let (z, g) = chain.shoes(&lb, &fixed, warm)?;
+                    for k in 0..m {
+                        if let Some(w) = owner[k] {
+                            reaction[w] += g[k];
+                        }
+                    }
+                    Ok((reaction, z))
+                }
+                ShoeModel::Pitching => {
+                    let cons = contacts(run, wheels, s, x);
+                    let mut y = warm[..=m].to_vec();
+                    let mut lam: Vec<f64> = cons.iter().map(|c| warm[m + 1 + c.shoe]).collect();
+                    links.solve(&cons, &mut y, &mut lam)?;
+                    y.extend(std::iter::repeat_n(0.0, m));
+                    for (c, l) in cons.iter().zip(&lam) {
+                        reaction[c.wheel] += l;
+                        y[m + 1 + c.shoe] = *l;
+                    }
+                    Ok((reaction, y))
+                }
+            }
+        };
+    let finish_run = |z: Vec<f64>, s: Vec<f64>, states: Vec<WheelState>, iterations: usize| {
+        finish_any(&chain, &links, model, z, s, states, iterations)
+    };
     if nw == 0 {
-        let (z, _) = chain.shoes(&vec![f64::NEG_INFINITY; m], &vec![false; m], &start)?;
-        return Ok(finish_run(&chain, z, vec![], vec![], 0));
+        let (_, z) = shoes(&[], &[], &start)?;
+        return Ok(finish_run(z, vec![], vec![], 0));
     }
     // The reaction residual of every wheel at sinkages `s`, with the shoes.
     let evaluate = |s: &[f64], start: &[f64]| -> Result<RunEvaluation, StaticsError> {
         let states: Vec<WheelState> = (0..nw).map(|w| state(w, s[w])).collect::<Result<_, _>>()?;
         let x: Vec<f64> = states.iter().map(|s| s.x_m).collect();
-        let (lb, owner, fixed) = bounds(run, wheels, s, &x);
-        let (z, g) = chain.shoes(&lb, &fixed, start)?;
-        let mut reaction = vec![0.0; nw];
-        for k in 0..m {
-            if let Some(w) = owner[k] {
-                reaction[w] += g[k];
-            }
-        }
+        let (reaction, z) = shoes(s, &x, start)?;
         let r: Vec<f64> = (0..nw)
             .map(|w| (reaction[w] - states[w].load_n) / chain.scale)
             .collect();
@@ -605,7 +1146,7 @@ pub fn solve_ground_run(
             alpha *= 0.5;
             if alpha < 1e-10 {
                 if n0 < 1e3 * tol {
-                    return Ok(finish_run(&chain, z, s, states, iterations));
+                    return Ok(finish_run(z, s, states, iterations));
                 }
                 // No descent (a kink of the contact set inside a difference step): one sweep of
                 // nonlinear Gauss–Seidel, each wheel's residual monotone in its own sinkage.
@@ -674,21 +1215,50 @@ pub fn solve_ground_run(
             }
         }
     }
-    Ok(finish_run(&chain, z, s, states, iterations))
+    Ok(finish_run(z, s, states, iterations))
 }
 
-fn finish_run(
+fn finish_any(
     chain: &Chain,
-    z: Vec<f64>,
+    links: &Links,
+    model: ShoeModel,
+    state: Vec<f64>,
     s: Vec<f64>,
     states: Vec<WheelState>,
     iterations: usize,
 ) -> GroundRunSolution {
+    let m = chain.len();
+    let (z, pressure, pitch, peak, pins) = match model {
+        ShoeModel::Level => {
+            let p: Vec<f64> = state
+                .iter()
+                .map(|&zk| chain.soil_force(zk) / chain.area)
+                .collect();
+            let pins: Vec<f64> = (0..=m).map(|j| state[j.min(m - 1)]).collect();
+            (state.clone(), p.clone(), vec![0.0; m], p, pins)
+        }
+        ShoeModel::Pitching => {
+            let y = &state[..=m];
+            let half = 0.5 * chain.run.pad_length_m;
+            let z: Vec<f64> = (0..m).map(|k| links.depth(k, 0.0, y)).collect();
+            let p = (0..m)
+                .map(|k| links.soil(k, y).force / chain.area)
+                .collect();
+            let pitch = (0..m).map(|k| links.slope(k, y).atan()).collect();
+            let peak = (0..m)
+                .map(|k| {
+                    let d = links.depth(k, -half, y).max(links.depth(k, half, y));
+                    chain.soil_force(d) / chain.area
+                })
+                .collect();
+            (z, p, pitch, peak, y.to_vec())
+        }
+    };
     GroundRunSolution {
-        shoe_pressure_pa: z
-            .iter()
-            .map(|&zk| chain.soil_force(zk) / chain.area)
-            .collect(),
+        shoe_pressure_pa: pressure,
+        shoe_peak_pressure_pa: peak,
+        shoe_pitch_rad: pitch,
+        pin_depth_m: pins,
         shoe_sinkage_m: z,
         wheel_sinkage_m: s,
         wheel_load_n: states.iter().map(|s| s.load_n).collect(),
@@ -716,8 +1286,14 @@ pub struct SoilTrackSide {
     pub shoe_x_m: Vec<f64>,
     /// Depth of each shoe's ground face below the undisturbed surface, m.
     pub shoe_sinkage_m: Vec<f64>,
-    /// Bekker pressure on each shoe, Pa.
+    /// The soil's force on each shoe over its pad area (its mean pressure), Pa.
     pub shoe_pressure_pa: Vec<f64>,
+    /// Bekker pressure at each shoe's deepest point, Pa.
+    pub shoe_peak_pressure_pa: Vec<f64>,
+    /// Each shoe's pitch, positive deeper towards +x (the front), rad.
+    pub shoe_pitch_rad: Vec<f64>,
+    /// The pins' depths, front first ([`GroundRunSolution::pin_depth_m`]), m.
+    pub pin_depth_m: Vec<f64>,
     /// Each shoe's weight on the soil, N.
     pub shoe_weight_n: Vec<f64>,
     /// Horizontal tension of the ground run used, N.
@@ -749,8 +1325,10 @@ pub struct SoilStation {
 /// The vehicle at rest on its tracks on Bekker soil (plain data).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SoilTrackEquilibrium {
-    /// The model ([`MODEL`]).
+    /// The model ([`MODEL`] or [`MODEL_LEVEL`]).
     pub model: &'static str,
+    /// The shoe model.
+    pub shoe_model: ShoeModel,
     /// The soil's name.
     pub soil: String,
     /// Left, then right.
@@ -770,8 +1348,10 @@ pub struct SoilTrackEquilibrium {
     pub mean_sinkage_m: f64,
     /// Largest sinkage of a shoe, m.
     pub max_sinkage_m: f64,
-    /// Largest shoe pressure, Pa.
+    /// Largest shoe pressure (a pad's mean: force / pad area), Pa.
     pub max_pressure_pa: f64,
+    /// Largest Bekker pressure at a point of a pad, Pa.
+    pub max_peak_pressure_pa: f64,
     /// Strand tensions used for the statics with the track (`None`: its tensioner's balance), N.
     pub given_tension_n: Option<f64>,
     /// Ground-run tension used, left and right, N.
@@ -819,6 +1399,7 @@ struct SideData {
 }
 
 struct Problem<'a> {
+    shoe_model: ShoeModel,
     vehicle: &'a Vehicle,
     on_track: Vec<Station>,
     soil: &'a Soil,
@@ -864,7 +1445,7 @@ impl Problem<'_> {
     }
 
     fn side(&self, d: &SideData, pose: &HullPose) -> Result<SideSolution, StaticsError> {
-        let run = solve_ground_run(&d.run, self.soil, &d.wheels, |j, s| {
+        let run = solve_ground_run_with(&d.run, self.soil, &d.wheels, self.shoe_model, |j, s| {
             let (_, push, x) = self.wheel(d, j, s, pose)?;
             Ok(WheelState {
                 load_n: push,
@@ -941,11 +1522,22 @@ impl Problem<'_> {
 }
 
 /// The vehicle of `scene` at rest on its tracks on `soil` (the scene's terrain is not read: the
-/// soil is the argument). Needs a scene with a track.
+/// soil is the argument), pitching shoes. Needs a scene with a track.
 pub fn solve_on_soil_with(
     scene: &Scene,
     soil: &Soil,
     options: &SoilTrackOptions,
+) -> Result<SoilTrackEquilibrium, StaticsError> {
+    solve_on_soil_shoes(scene, soil, options, ShoeModel::Pitching)
+}
+
+/// [`solve_on_soil_with`] with the given shoe model ([`ShoeModel::Level`]: the first model, for
+/// comparison).
+pub fn solve_on_soil_shoes(
+    scene: &Scene,
+    soil: &Soil,
+    options: &SoilTrackOptions,
+    shoe_model: ShoeModel,
 ) -> Result<SoilTrackEquilibrium, StaticsError> {
     check_soil(soil)?;
     let track = scene
@@ -1071,6 +1663,7 @@ pub fn solve_on_soil_with(
         });
     }
     let problem = Problem {
+        shoe_model,
         vehicle,
         on_track,
         soil,
@@ -1116,6 +1709,9 @@ pub fn solve_on_soil_with(
             shoe_x_m: d.run.shoe_x_m.clone(),
             shoe_sinkage_m: sol.run.shoe_sinkage_m.clone(),
             shoe_pressure_pa: sol.run.shoe_pressure_pa.clone(),
+            shoe_peak_pressure_pa: sol.run.shoe_peak_pressure_pa.clone(),
+            shoe_pitch_rad: sol.run.shoe_pitch_rad.clone(),
+            pin_depth_m: sol.run.pin_depth_m.clone(),
             shoe_weight_n: d.run.shoe_weight_n.clone(),
             ground_run_tension_n: d.run.tension_n,
             soil_force_n: f,
@@ -1143,9 +1739,18 @@ pub fn solve_on_soil_with(
         .iter()
         .flat_map(|s| s.shoe_pressure_pa.iter().cloned())
         .fold(0.0, f64::max);
+    let max_peak_pressure_pa = out_sides
+        .iter()
+        .flat_map(|s| s.shoe_peak_pressure_pa.iter().cloned())
+        .fold(0.0, f64::max);
     let track_weight = 2.0 * track.loop_mass_kg() * G;
     Ok(SoilTrackEquilibrium {
-        model: MODEL,
+        model: match shoe_model {
+            ShoeModel::Pitching => MODEL,
+            ShoeModel::Level => MODEL_LEVEL,
+        },
+        shoe_model,
+        max_peak_pressure_pa,
         soil: soil.name.clone(),
         ground_run_tension_n: [
             out_sides[0].ground_run_tension_n,

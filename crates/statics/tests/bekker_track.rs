@@ -8,7 +8,8 @@ use tracksim_scene::Scene;
 use tracksim_soil::Soil;
 use tracksim_soil::closed_form::uniform_track_sinkage_m;
 use tracksim_statics::bekker_track::{
-    GroundRun, RunWheel, SoilTrackEquilibrium, WheelState, Wrap, solve_ground_run, solve_on_soil,
+    GroundRun, RunWheel, ShoeModel, SoilTrackEquilibrium, SoilTrackOptions, WheelState, Wrap,
+    solve_ground_run, solve_ground_run_with, solve_on_soil, solve_on_soil_shoes,
 };
 use tracksim_statics::{
     PerSideStrandTensions, StaticsError, StrandTensions, solve_with_track,
@@ -74,8 +75,8 @@ fn a_uniformly_loaded_chain_sinks_as_bekker_s_plate() {
     }
 }
 
-/// (1b) One long rigid plate (a single 1.0 × 0.3 m shoe) pressed by a wheel with a dead load W
-/// sinks `(W/(A·k))^(1/n)`; the plate's own closed form is `tracksim_soil`'s
+/// (1b) One long rigid level plate (a single 1.0 × 0.3 m shoe, [`ShoeModel::Level`]) pressed by a
+/// wheel with a dead load W off its centre sinks `(W/(A·k))^(1/n)`; the plate's own closed form is `tracksim_soil`'s
 /// `uniform_track_sinkage_m` (checked here against the formula too).
 #[test]
 fn a_rigid_plate_under_a_wheel_sinks_as_bekker_s_plate() {
@@ -93,7 +94,7 @@ fn a_rigid_plate_under_a_wheel_sinks_as_bekker_s_plate() {
             radius_m: 0.3,
             wrap: Wrap::None,
         };
-        let sol = solve_ground_run(&run, &s, &[wheel], |_, _| {
+        let sol = solve_ground_run_with(&run, &s, &[wheel], ShoeModel::Level, |_, _| {
             Ok(WheelState {
                 load_n: w,
                 x_m: 0.1,
@@ -142,8 +143,8 @@ fn wheel_on_belt_closed_form(q: f64, r: f64, f: f64, lambda: f64, kb: f64) -> (f
     (u + h, w0_of(u))
 }
 
-/// (2) A single rigid wheel on a tensioned chain of contiguous shoes (pad = pitch `p`, so the
-/// chain is a belt discretised at the pitch) on a linear soil.
+/// (2) A single rigid wheel on a tensioned chain of contiguous level shoes ([`ShoeModel::Level`];
+/// pad = pitch `p`, so the chain is a belt discretised at the pitch) on a linear soil.
 ///
 /// - Off the contact the discrete chain decays by a constant ratio per pitch, `cosh(p/λ_d) = 1 +
 ///   p²/(2λ²)`, i.e. `λ_d = λ·(1 + (p/λ)²/24 + …)`: the fitted decay length is held to the closed
@@ -170,7 +171,7 @@ fn a_rigid_wheel_on_a_tensioned_belt_on_a_winkler_soil() {
         radius_m: r,
         wrap: Wrap::None,
     };
-    let sol = solve_ground_run(&run, &s, &[wheel], |_, _| {
+    let sol = solve_ground_run_with(&run, &s, &[wheel], ShoeModel::Level, |_, _| {
         Ok(WheelState {
             load_n: q,
             x_m: 0.0,
@@ -273,22 +274,33 @@ fn print_vehicle(name: &str, soil_name: &str, eq: &SoilTrackEquilibrium, sc: &Sc
     }
     let left = &eq.sides[0];
     println!(
-        "  left shoes (x m, sinkage mm, kPa): {}",
+        "  left shoes (x m, sinkage mm, kPa, pitch °): {}",
         left.shoe_x_m
             .iter()
             .zip(&left.shoe_sinkage_m)
             .zip(&left.shoe_pressure_pa)
-            .map(|((x, z), p)| format!("({x:.3}, {:.2}, {:.0})", z * 1e3, p * 1e-3))
+            .zip(&left.shoe_pitch_rad)
+            .map(|(((x, z), p), t)| {
+                format!(
+                    "({x:.3}, {:.2}, {:.0}, {:+.2})",
+                    z * 1e3,
+                    p * 1e-3,
+                    t.to_degrees()
+                )
+            })
             .collect::<Vec<_>>()
             .join(" ")
     );
 }
 
-/// (3a) The shipped vehicles on the soils: the soil carries the whole weight (hull, running
-/// gear, both loops) within 1e-6; every sinkage positive and finite; the hull sits lower than on
-/// rigid ground; a symmetric vehicle does not roll.
+/// (3a) The shipped vehicles on the soils, pitching and level shoes: the soil carries the
+/// whole weight (hull, running gear, both loops) within 1e-6; every wheel's sinkage and load
+/// positive and finite; every level shoe in the soil (a pitching shoe between two wheels may be
+/// lifted clear of it by its neighbours' tilt, a straight link between its pins); the hull sits lower than on rigid ground; a
+/// symmetric vehicle does not roll. Prints the two models side by side.
 #[test]
 fn shipped_vehicles_on_soil_carry_their_weight_through_the_shoes() {
+    let mut table = Vec::new();
     for name in [
         "m113-double-pin",
         "paper-7wheel-torsion",
@@ -296,32 +308,244 @@ fn shipped_vehicles_on_soil_carry_their_weight_through_the_shoes() {
     ] {
         let sc = scene(name);
         for soil_name in SOILS {
-            let eq = solve_on_soil(&sc, &soil(soil_name), None).unwrap();
-            print_vehicle(name, soil_name, &eq, &sc);
-            assert!(
-                rel(eq.soil_force_n, eq.weight_n) < 1e-6,
-                "{name} on {soil_name}: {} vs {}",
-                eq.soil_force_n,
-                eq.weight_n
-            );
-            for side in &eq.sides {
-                for z in &side.shoe_sinkage_m {
-                    assert!(z.is_finite() && *z > 0.0, "{name} on {soil_name}: {z}");
+            let mut row = Vec::new();
+            for model in [ShoeModel::Pitching, ShoeModel::Level] {
+                let eq =
+                    solve_on_soil_shoes(&sc, &soil(soil_name), &SoilTrackOptions::default(), model)
+                        .unwrap();
+                println!("{model:?}:");
+                print_vehicle(name, soil_name, &eq, &sc);
+                assert!(
+                    rel(eq.soil_force_n, eq.weight_n) < 1e-6,
+                    "{name} on {soil_name}: {} vs {}",
+                    eq.soil_force_n,
+                    eq.weight_n
+                );
+                for side in &eq.sides {
+                    for z in &side.shoe_sinkage_m {
+                        assert!(z.is_finite(), "{name} on {soil_name}: {z}");
+                        if model == ShoeModel::Level {
+                            assert!(*z > 0.0, "{name} on {soil_name}: {z}");
+                        }
+                    }
                 }
+                for st in &eq.stations {
+                    assert!(st.wheel_sinkage_m.is_finite() && st.wheel_sinkage_m > 0.0);
+                    assert!(st.load_n.is_finite() && st.load_n > 0.0);
+                }
+                assert!(eq.hull_sinkage_m > 0.0 && eq.hull_sinkage_m.is_finite());
+                assert!(eq.hull.roll_rad.abs() < 1e-9, "roll {}", eq.hull.roll_rad);
+                assert!(eq.mean_sinkage_m > 0.0 && eq.max_pressure_pa > 0.0);
+                row.push(eq);
             }
-            for st in &eq.stations {
-                assert!(st.wheel_sinkage_m.is_finite() && st.wheel_sinkage_m > 0.0);
-                assert!(st.load_n.is_finite() && st.load_n > 0.0);
+            table.push((name, soil_name, row));
+        }
+    }
+    println!(
+        "| vehicle | soil | mean sinkage pitching / level | max pad pressure pitching / level | max point pressure pitching | hull sinkage pitching / level | pitch pitching / level | max shoe pitch inner / end shoes | end pins' depth (front, rear) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (name, soil_name, row) in &table {
+        let (p, l) = (&row[0], &row[1]);
+        let left = &p.sides[0];
+        let np = left.shoe_pitch_rad.len();
+        let max_pitch = left.shoe_pitch_rad[1..np - 1]
+            .iter()
+            .map(|a| a.abs())
+            .fold(0.0, f64::max);
+        let end_pitch = left.shoe_pitch_rad[0]
+            .abs()
+            .max(left.shoe_pitch_rad[np - 1].abs());
+        println!(
+            "| {name} | {soil_name} | {:.1} / {:.1} mm ({:+.0} %) | {:.0} / {:.0} kPa | {:.0} kPa | {:.1} / {:.1} mm | {:+.2}° / {:+.2}° | {:.1}° / {:.1}° | {:+.1}, {:+.1} mm |",
+            p.mean_sinkage_m * 1e3,
+            l.mean_sinkage_m * 1e3,
+            100.0 * (p.mean_sinkage_m / l.mean_sinkage_m - 1.0),
+            p.max_pressure_pa * 1e-3,
+            l.max_pressure_pa * 1e-3,
+            p.max_peak_pressure_pa * 1e-3,
+            p.hull_sinkage_m * 1e3,
+            l.hull_sinkage_m * 1e3,
+            p.hull.pitch_rad.to_degrees(),
+            l.hull.pitch_rad.to_degrees(),
+            max_pitch.to_degrees(),
+            end_pitch.to_degrees(),
+            left.pin_depth_m[0] * 1e3,
+            left.pin_depth_m[left.pin_depth_m.len() - 1] * 1e3,
+        );
+    }
+}
+
+/// (5a) One rigid shoe (pad `L`, width `b`, weightless, no tension) on a linear soil `p = k·z`,
+/// pressed by a small wheel (radius `R`) at `e` off its centre with a vertical load `W`. The closed
+/// form of a rigid plate on a Winkler foundation, the depth `z₀ + θ·x` along the pad, the load at
+/// the contact point `x_c = e − R·θ/√(1 + θ²)` (the circle's point whose tangent has the pad's
+/// slope): in full contact (`x_c ≤ L/6`) `k·b·∫(z₀ + θx)dx = W`, `k·b·∫(z₀ + θx)x dx = W·x_c`, so
+/// `z₀ = W/(k·b·L)`, `θ = 12·W·x_c/(k·b·L³)`; in part contact (`x_c > L/6`) a triangle of length
+/// `c = 3·(L/2 − x_c)`, depth `d = 2W/(k·b·c)` at the deep end, `θ = d/c`, `z₀ = d − θ·L/2`.
+/// The 16-point Gauss–Legendre rule is exact here (`n` = 1, graded at a surface crossing): held to
+/// 1e-9.
+#[test]
+fn an_off_centre_load_tilts_a_shoe_as_a_plate_on_a_winkler_soil() {
+    let (k, b, l, w, r) = (2.0e7, 0.3, 0.5, 10_000.0, 0.05);
+    let s = winkler(k);
+    let kb = k * b;
+    for e in [0.0, 0.03, 0.05, -0.07, 0.12, 0.18] {
+        let run = GroundRun {
+            shoe_x_m: vec![0.0],
+            shoe_weight_n: vec![0.0],
+            pad_length_m: l,
+            width_m: b,
+            tension_n: 0.0,
+        };
+        let wheel = RunWheel {
+            radius_m: r,
+            wrap: Wrap::None,
+        };
+        let sol = solve_ground_run(&run, &s, &[wheel], |_, _| {
+            Ok(WheelState { load_n: w, x_m: e })
+        })
+        .unwrap();
+        // The closed form, by fixed point on the contact point.
+        let (mut z0, mut theta) = (0.0, 0.0);
+        for _ in 0..100 {
+            let xc: f64 = e - r * theta / (1.0 + theta * theta).sqrt();
+            if xc.abs() <= l / 6.0 {
+                z0 = w / (kb * l);
+                theta = 12.0 * w * xc / (kb * l.powi(3));
+            } else {
+                let c = 3.0 * (0.5 * l - xc.abs());
+                let d = 2.0 * w / (kb * c);
+                theta = xc.signum() * d / c;
+                z0 = d - theta.abs() * 0.5 * l;
             }
-            assert!(eq.hull_sinkage_m > 0.0 && eq.hull_sinkage_m.is_finite());
-            assert!(eq.hull.roll_rad.abs() < 1e-9, "roll {}", eq.hull.roll_rad);
-            assert!(eq.mean_sinkage_m > 0.0 && eq.max_pressure_pa > 0.0);
+        }
+        let (z, t) = (sol.shoe_sinkage_m[0], sol.shoe_pitch_rad[0].tan());
+        println!(
+            "e {e:+.2} m: sinkage {:.6} mm (closed form {:.6} mm), slope {t:.6e} (closed form {theta:.6e}), soil force − W {:.1e} N",
+            z * 1e3,
+            z0 * 1e3,
+            sol.soil_force_n(&run) - w
+        );
+        let dscale = z0.abs().max(theta.abs() * l);
+        assert!((z - z0).abs() <= 1e-9 * dscale, "e {e}: {z} vs {z0}");
+        assert!(
+            (t - theta).abs() * l <= 1e-9 * dscale,
+            "e {e}: {t} vs {theta}"
+        );
+        assert!(rel(sol.soil_force_n(&run), w) < 1e-9);
+    }
+}
+
+/// (5b) With `n` ≠ 1 a load on the shoe's centre gives no pitch: the shoe sinks as Bekker's plate,
+/// `(W/(A·k))^(1/n)`; and a uniformly loaded tensioned chain of pitching shoes stays level.
+#[test]
+fn a_centred_load_gives_no_pitch() {
+    for name in SOILS {
+        let s = soil(name);
+        let (l, b, w) = (0.15, 0.38, 8_000.0);
+        let run = GroundRun {
+            shoe_x_m: vec![0.2],
+            shoe_weight_n: vec![50.0],
+            pad_length_m: l,
+            width_m: b,
+            tension_n: 0.0,
+        };
+        let wheel = RunWheel {
+            radius_m: 0.3,
+            wrap: Wrap::None,
+        };
+        let sol = solve_ground_run(&run, &s, &[wheel], |_, _| {
+            Ok(WheelState {
+                load_n: w,
+                x_m: 0.2,
+            })
+        })
+        .unwrap();
+        let z0 = ((w + 50.0) / (l * b * (s.k_c / b + s.k_phi))).powf(1.0 / s.n);
+        println!(
+            "{name} (n {}): pitch {:.1e} rad, sinkage {:.6} mm, closed form {:.6} mm",
+            s.n,
+            sol.shoe_pitch_rad[0],
+            sol.shoe_sinkage_m[0] * 1e3,
+            z0 * 1e3
+        );
+        assert!(s.n != 1.0);
+        assert!(sol.shoe_pitch_rad[0].abs() < 1e-12);
+        assert!(rel(sol.shoe_sinkage_m[0], z0) < 1e-9);
+        let chain = GroundRun {
+            shoe_x_m: (0..12).map(|k| 0.15 * k as f64).collect(),
+            shoe_weight_n: vec![2_000.0; 12],
+            pad_length_m: 0.12,
+            width_m: b,
+            tension_n: 30_000.0,
+        };
+        let sol = solve_ground_run(&chain, &s, &[], |_, _| unreachable!()).unwrap();
+        let z1 = (2_000.0 / (0.12 * b * (s.k_c / b + s.k_phi))).powf(1.0 / s.n);
+        for (z, t) in sol.shoe_sinkage_m.iter().zip(&sol.shoe_pitch_rad) {
+            assert!(
+                t.abs() < 1e-12 && rel(*z, z1) < 1e-9,
+                "{name}: {z} vs {z1}, {t}"
+            );
         }
     }
 }
 
-/// (3b) A very stiff soil: the wheel loads approach the statics with the track's at the same
-/// tension. Soil `p = k·z` with `k` = 1e11 Pa/m sinks the M113's shoes by a few µm, which moves
+/// (3c) The chain's phase: in quarter-pitch steps of `shoe_offset_m`, on sandy loam, the range of
+/// the mean sinkage, the largest pad pressure and the hull's pitch, pitching shoes (printed; the
+/// soil carries the weight within 1e-6 at every phase).
+#[test]
+fn the_chain_s_phase_moves_the_peak_pressures() {
+    for name in [
+        "m113-double-pin",
+        "paper-7wheel-torsion",
+        "heavy-6wheel-hybrid",
+    ] {
+        let sc = scene(name);
+        let pitch = sc.track.as_ref().unwrap().pitch_m;
+        let mut rows = Vec::new();
+        for q in 0..4 {
+            let eq = solve_on_soil_shoes(
+                &sc,
+                &soil("sandy_loam_lll_15"),
+                &SoilTrackOptions {
+                    tension_n: None,
+                    shoe_offset_m: 0.25 * q as f64 * pitch,
+                },
+                ShoeModel::Pitching,
+            )
+            .unwrap();
+            assert!(rel(eq.soil_force_n, eq.weight_n) < 1e-6);
+            rows.push((
+                eq.mean_sinkage_m * 1e3,
+                eq.max_pressure_pa * 1e-3,
+                eq.hull.pitch_rad.to_degrees(),
+                eq.hull_sinkage_m * 1e3,
+            ));
+        }
+        let range = |f: fn(&(f64, f64, f64, f64)) -> f64| {
+            let v: Vec<f64> = rows.iter().map(f).collect();
+            (
+                v.iter().cloned().fold(f64::INFINITY, f64::min),
+                v.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+            )
+        };
+        let (a, b, c, d) = (
+            range(|r| r.0),
+            range(|r| r.1),
+            range(|r| r.2),
+            range(|r| r.3),
+        );
+        println!(
+            "{name} on sandy loam, pitching, 4 phases: mean sinkage {:.1}–{:.1} mm, max pad pressure {:.0}–{:.0} kPa, pitch {:+.2}…{:+.2}°, hull sinkage {:.1}–{:.1} mm",
+            a.0, a.1, b.0, b.1, c.0, c.1, d.0, d.1
+        );
+    }
+}
+
+/// (3b) A very stiff soil, level shoes ([`ShoeModel::Level`]; pitching shoes, pinned links whose
+/// pads are shorter than the pitch, lever on their pads' ends there, with no bushing to hold them):
+/// the wheel loads approach the statics with the track's at the same tension. Soil `p = k·z` with `k` = 1e11 Pa/m sinks the M113's shoes by a few µm, which moves
 /// the loads by (wheel rate ~3e5 N/m) × µm: 1e-3 of the mean load. One effect stays at any
 /// stiffness: a wheel over the gap between two pads rests on their ends, `δ` beyond them, and sits
 /// `R − √(R² − δ²)` lower than on a pad (up to 0.74 mm on the M113: 21 mm of gap each side), so it
@@ -347,7 +571,16 @@ fn on_a_very_stiff_soil_the_loads_are_the_statics_with_the_track() {
             }
             None => solve_with_track(&sc.vehicle, t).unwrap(),
         };
-        let eq = solve_on_soil(&sc, &winkler(1e11), tension).unwrap();
+        let eq = solve_on_soil_shoes(
+            &sc,
+            &winkler(1e11),
+            &SoilTrackOptions {
+                tension_n: tension,
+                shoe_offset_m: 0.0,
+            },
+            ShoeModel::Level,
+        )
+        .unwrap();
         let mean = rigid.equilibrium.total_load_n() / rigid.stations.len() as f64;
         // Per wheel: its rise over a gap, times its rate.
         let lost: Vec<f64> = eq
