@@ -89,7 +89,8 @@
 //! Measured (tests `crates/statics/tests/bekker_track.rs`): the plate and the uniformly loaded
 //! chain within 1e-9 of `(W/(A·k))^(1/n)` (a centred load: pitch 0); a shoe under an off-centre
 //! load on a Winkler soil within 1e-9 of the rigid plate's closed form, in full and in part
-//! contact; the level wheel on a Winkler belt within 1.3e-5 of its closed form; the soil carries
+//! contact; a wheel on a Winkler belt within 1.3e-5 of its closed form (level, with the pitch's
+//! flat) and 2.1e-6 (pitching links, the bare circle); the soil carries
 //! the shipped vehicles' weight to 8e-11 (both models). Against level shoes, pitching ones give
 //! the same mean sinkage on the M113 and on dry sand, 5–30 % more on the paper vehicle and the
 //! hybrid on sandy loam and clay, 4–15 mm more hull sinkage and 3–20 % more peak pad pressure

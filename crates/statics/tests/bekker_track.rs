@@ -155,6 +155,8 @@ fn wheel_on_belt_closed_form(q: f64, r: f64, f: f64, lambda: f64, kb: f64) -> (f
 ///   of that profile the wheel's sinkage is held within 1e-4 (the midpoint sampling, O((p/a)²));
 ///   against the bare circle's within the flat's share of the load, `p·w₀·k·b/Q`, plus 1e-3.
 /// - The contact half-length within one pitch, the soil's force equal to the load within 1e-9.
+/// - Pitching links of the same chain ([`solve_ground_run`]) follow the bare circle: the wheel's
+///   sinkage within 1e-4 of its closed form.
 #[test]
 fn a_rigid_wheel_on_a_tensioned_belt_on_a_winkler_soil() {
     let (k, b, t, r, q, p) = (1.0e7, 0.4, 20_000.0, 0.3, 20_000.0, 0.002);
@@ -226,6 +228,29 @@ fn a_rigid_wheel_on_a_tensioned_belt_on_a_winkler_soil() {
     assert!(rel(s_w, w0) < flat_share + 1e-3);
     assert!((a_num - a_flat).abs() <= p);
     assert!(rel(sol.soil_force_n(&run), q) < 1e-9);
+    // Pitching links of 2 mm follow the bare circle: no flat.
+    let pitched = solve_ground_run(&run, &s, &[wheel], |_, _| {
+        Ok(WheelState {
+            load_n: q,
+            x_m: 0.0,
+        })
+    })
+    .unwrap();
+    let s_p = pitched.wheel_sinkage_m[0];
+    println!(
+        "pitching links: wheel sinkage {:.5} mm, bare circle's closed form {:.5} mm ({:+.3e})",
+        s_p * 1e3,
+        w0 * 1e3,
+        s_p / w0 - 1.0
+    );
+    println!(
+        "pitching soil force − load {:.3e} of it",
+        pitched.soil_force_n(&run) / q - 1.0
+    );
+    assert!(rel(s_p, w0) < 1e-4);
+    // The inner balance is held per pin to 1e-13 of the force scale (1e-10 where it creeps at a
+    // contact's kink): over 1002 pins, 1e-7.
+    assert!(rel(pitched.soil_force_n(&run), q) < 1e-7);
 }
 
 fn print_vehicle(name: &str, soil_name: &str, eq: &SoilTrackEquilibrium, sc: &Scene) {
