@@ -8,7 +8,8 @@
 //! `cargo run --release -p tracksim-sim --example soil_reference [OUT_DIR] [FONT.ttf]` (defaults
 //! `docs/img`, DejaVu Sans; from the workspace root). Writes `OUT_DIR/soil-reference.png` and
 //! `OUT_DIR/soil-reference.csv` and prints the Markdown table. Nine settles on two threads: some
-//! 3 CPU minutes.
+//! 3 CPU minutes. From the environment: `ONLY=M113,paper` runs only those vehicles, `SPACING` sets
+//! the grid's node spacing, m (default 0.05, the soil test's).
 
 mod common;
 
@@ -48,7 +49,7 @@ fn scene(file: &str, soil: &str, pgs: u32) -> Res<Scene> {
         x_max_m: 5.0,
         y_min_m: -2.5,
         y_max_m: 2.5,
-        node_spacing_m: 0.05,
+        node_spacing_m: std::env::var("SPACING").map_or(0.05, |v| v.parse().expect("SPACING")),
     }];
     let t = s.track.as_mut().ok_or("a tracked scene")?;
     t.solver.internal_pgs_iterations = Some(pgs);
@@ -88,8 +89,10 @@ fn run(file: &str, soil: &str, pgs: u32) -> Res<(SettleReport, Shoes)> {
 
 fn main() -> Res {
     let out = common::figure_output()?;
+    let only = std::env::var("ONLY").ok();
     let jobs: Vec<(&str, &'static str, u32, &str, &'static str)> = VEHICLES
         .iter()
+        .filter(|v| only.as_ref().is_none_or(|o| o.split(',').any(|n| n == v.1)))
         .flat_map(|&(f, v, p)| SOILS.iter().map(move |&(s, sn)| (f, v, p, s, sn)))
         .collect();
     let cases: Vec<Case> = std::thread::scope(|scope| {

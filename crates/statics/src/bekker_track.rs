@@ -109,6 +109,10 @@ use crate::{
     solve_with_track_tensions, station_load_at,
 };
 
+/// A stalled Newton on the pitching chain is accepted when its force residual is below this
+/// fraction of the load it carries.
+const STALL_TOL_REL: f64 = 1e-6;
+
 /// The model's name, as [`SoilTrackEquilibrium::model`] reports it.
 pub const MODEL: &str = "bekker-track-2d: per side a tensioned chain of rigid pitching shoes pinned at the midpoints between them, Bekker loading at each point of a pad (b = track width, pad footprint), rigid road wheels on their arms' spring laws, hull heave/pitch/roll; track forces on the running gear from the statics with the track";
 
@@ -814,8 +818,10 @@ impl<'a> Links<'a> {
                 stall += 1;
             }
             // Stalled, or creeping at a kink (a contact or a pad's edge at the surface), within
-            // the rounding's reach.
-            if (stall >= 5 || iteration >= 50) && pg <= 1e3 * tol {
+            // the rounding's reach or within `STALL_TOL_REL` of the load (a residual that moves
+            // no sinkage by a measurable amount: the hybrid on clay stalled at 3.4e-2 N of 2.6e5).
+            if (stall >= 5 || iteration >= 50) && pg <= (1e3 * tol).max(STALL_TOL_REL * self.scale)
+            {
                 return Ok(mu);
             }
             let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
@@ -835,7 +841,7 @@ impl<'a> Links<'a> {
                 let (mut a, mut da) = (0.0, dot(&g));
                 let (mut b, mut db) = (1.0, if d1.is_finite() { d1 } else { f64::INFINITY });
                 if da.is_nan() || da >= 0.0 {
-                    if pg <= 1e3 * tol {
+                    if pg <= (1e3 * tol).max(STALL_TOL_REL * self.scale) {
                         return Ok(mu);
                     }
                     return Err(invalid(format!(
