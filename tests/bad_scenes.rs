@@ -101,7 +101,9 @@ fn arm_past_its_stop() {
     assert_error(
         "stop",
         &replaced("bump_stop_deg = -20.0", "bump_stop_deg = 25.0"),
-        &["vehicle.left[0]", "bump stop", "21.69°"],
+        // Between the stops the bars carry only 85 % of the weight: the hull rests on its bump
+        // stops (the unconstrained solve would put L1 at 21.69°, past its stop).
+        &["vehicle.left[", "rests on its bump stop", "85.1 %"],
     );
 }
 
@@ -214,5 +216,166 @@ fn a_settling_hull_mass_must_be_positive() {
         "track_hull_inertia",
         &with_section("[track.settle]\nhull_inertial_mass_kg = 0.0"),
         &["track.settle.hull_inertial_mass_kg", "positive"],
+    );
+}
+
+// Issue 22: everything a scene can size is bounded, each error naming the key and the bound
+// (crates/scene/src/limits.rs), before anything is allocated for it.
+
+#[test]
+fn a_huge_shoe_count_is_refused_before_any_allocation() {
+    // 1e9 shoes once aborted the process on a 48 GB allocation; 1e6 ran for more than 30 s.
+    for n in ["1000000000", "1000000", "1001"] {
+        assert_error(
+            "shoes",
+            &replaced("shoes_per_side = 80", &format!("shoes_per_side = {n}")),
+            &["track.shoes_per_side", "8 to 1000 shoes", n],
+        );
+    }
+}
+
+#[test]
+fn a_huge_thread_count_is_refused() {
+    assert_error(
+        "threads",
+        &replaced("[settle]\n", "[solver]\nthreads = 100000\n\n[settle]\n"),
+        &["solver.threads", "at most 256", "100000"],
+    );
+}
+
+#[test]
+fn a_huge_thread_count_on_the_command_line_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("paper.toml");
+    std::fs::write(&path, PAPER).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
+        .args(["settle", path.to_str().unwrap(), "--threads", "100000"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // clap's usage error: exit 2, the flag and the range named.
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--threads") && stderr.contains("1..=256"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn other_sizes_and_rates_are_bounded() {
+    let cases: [(&str, String, &[&str]); 5] = [
+        (
+            "settle_time",
+            replaced("[settle]\n", "[settle]\nmax_time_s = 1e6\n"),
+            &["settle.max_time_s", "between", "600"],
+        ),
+        (
+            "substeps",
+            replaced("[settle]\n", "[solver]\nsubsteps = 100000\n\n[settle]\n"),
+            &["solver.substeps", "at most 1000"],
+        ),
+        (
+            "substep_rate",
+            replaced(
+                "[settle]\n",
+                "[solver]\ndt_s = 1e-5\nsubsteps = 100\n\n[settle]\n",
+            ),
+            &["solver.substeps", "substeps a simulated second"],
+        ),
+        (
+            "record_rate",
+            replaced(
+                "[settle]\n",
+                "[outputs]\nrecord_rate_hz = 1e9\n\n[settle]\n",
+            ),
+            &["outputs.record_rate_hz", "1000"],
+        ),
+        (
+            "teeth",
+            replaced("teeth = ", "teeth = 100000 #"),
+            &["track.sprocket.teeth", "6 to 100 teeth"],
+        ),
+    ];
+    for (name, text, needles) in cases {
+        assert_error(name, &text, needles);
+    }
+}
+
+#[test]
+fn a_soil_grid_too_fine_is_refused_naming_the_spacing() {
+    const SOIL: &str = include_str!("../scenes/paper-7wheel-torsion-sandy-loam.toml");
+    assert!(SOIL.contains("node_spacing_m = 0.05"));
+    assert_error(
+        "grid",
+        &SOIL.replacen("node_spacing_m = 0.05", "node_spacing_m = 1e-4", 1),
+        &["terrain.soil_patches[0].node_spacing_m", "grid nodes"],
+    );
+}
+
+#[test]
+fn a_drive_too_long_is_refused() {
+    const DRIVE: &str = include_str!("../scenes/drive/paper-7wheel-torsion-drive.toml");
+    for (from, to, needles) in [
+        (
+            "distance_m = 10.0",
+            "distance_m = 1e7",
+            &["drive.distance_m", "at most 1000 m"][..],
+        ),
+        (
+            "speed_kmh = 0.5",
+            "speed_kmh = 1e-6",
+            &["drive.speed_kmh", "at most 3600 s"][..],
+        ),
+    ] {
+        assert!(DRIVE.contains(from));
+        assert_error("drive", &DRIVE.replacen(from, to, 1), needles);
+    }
+}
+
+// Issue 22, item 3: `check` runs every geometric check the simulation makes.
+
+#[test]
+fn a_track_whose_centre_line_misses_the_road_wheels_fails_check() {
+    // Only `settle --track` refused it before: the guide would stand between no discs.
+    assert_error(
+        "track_off_wheels",
+        &replaced("centre_y_m = 1.395", "centre_y_m = 1.0"),
+        &["vehicle.left[0]", "does not straddle the track's guide"],
+    );
+}
+
+#[test]
+fn an_arm_mass_centre_out_of_reach_fails_check() {
+    // Ten arm lengths from the pivot: the simulation then never settled.
+    assert_error(
+        "arm_cg",
+        &replaced("cg_from_pivot_m = 0.23", "cg_from_pivot_m = 4.6"),
+        &[
+            "vehicle.arms.trailing.cg_from_pivot_m",
+            "between its pivot and its wheel",
+        ],
+    );
+}
+
+#[test]
+fn an_absurd_bar_diameter_names_the_key() {
+    // 1e6 m once gave "the equilibrium solve diverged" and no key.
+    assert_error(
+        "bar",
+        &replaced("diameter_m = 0.058", "diameter_m = 1000000.0"),
+        &[
+            "vehicle.springs.bar.torsion_bar.diameter_m",
+            "smaller than its active length",
+        ],
+    );
+}
+
+#[test]
+fn a_bar_too_soft_to_hold_the_hull_names_the_bump_stop() {
+    // The drop settle names the bump stop (crates/sim/tests/hybrid_statics.rs); so must check.
+    assert_error(
+        "soft_bar",
+        &replaced("diameter_m = 0.058", "diameter_m = 0.02"),
+        &["rests on its bump stop", "cannot carry the weight"],
     );
 }

@@ -22,7 +22,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
     /// Thread counts to measure.
-    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    #[arg(long, value_delimiter = ',', default_value = "1,2", value_parser = clap::value_parser!(u32).range(1..=i64::from(tracksim_scene::limits::MAX_THREADS)))]
     pub threads: Vec<u32>,
     /// Settle without the scenes' tracks.
     #[arg(long, conflicts_with = "track")]

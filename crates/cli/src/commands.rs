@@ -43,8 +43,8 @@ pub struct SettleArgs {
 /// Options of every simulation command.
 #[derive(Args, Debug, Clone)]
 pub struct SimArgs {
-    /// Solver threads (default: the scene's `solver.threads`).
-    #[arg(long)]
+    /// Solver threads (default: the scene's `solver.threads`), 1 to 256.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=i64::from(tracksim_scene::limits::MAX_THREADS)))]
     pub threads: Option<u32>,
     /// Start from the analytic equilibrium instead of the scene's start pose.
     #[arg(long)]
@@ -67,9 +67,6 @@ pub struct SimArgs {
 
 impl SimArgs {
     fn choices(&self, quiet: bool) -> Result<RunChoices> {
-        if self.threads == Some(0) {
-            bail!("--threads: must be at least 1");
-        }
         simulate::catch_ctrl_c();
         Ok(RunChoices {
             threads: self.threads,
@@ -323,6 +320,17 @@ pub fn settle(a: SettleArgs) -> Result<()> {
 pub fn check(a: CheckArgs) -> Result<()> {
     let scene = scenes::load(Some(&a.scene))?;
     let eq = solve(&scene)?;
+    // Every geometric check the simulation makes (the loop over the wheels at the start pose, the
+    // guide between the twin discs, the idler on the loop, …) is made by building it: a scene
+    // that `check` accepts builds.
+    tracksim_sim::Simulation::new(
+        &scene,
+        &tracksim_sim::SimOptions {
+            threads: Some(1),
+            ..tracksim_sim::SimOptions::default()
+        },
+    )
+    .with_context(|| format!("{}: building the simulation", scene.source.path))?;
     println!(
         "{}: ok: {} stations, {} kg, static clearance {:.3} m, pitch {:+.3}°, roll {:+.3}°{}",
         scene.source.path,

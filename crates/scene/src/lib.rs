@@ -10,6 +10,7 @@
 
 mod error;
 pub mod file;
+pub mod limits;
 pub mod model;
 pub mod reference;
 mod resolve;

@@ -12,6 +12,7 @@ use tracksim_suspension::{Damper, DamperLaw, HydrogasStrut, SpringUnit, StrutLev
 
 use crate::SceneError;
 use crate::file::*;
+use crate::limits;
 use crate::model::*;
 use crate::reference::{self, WheelLoadTable};
 
@@ -50,11 +51,23 @@ impl Resolver<'_> {
         }
     }
 
-    /// A count that must be at least 1 (substeps, iterations, threads), when given.
-    fn at_least_one(&self, key: &str, v: Option<u32>) -> R<Option<u32>> {
+    /// A count that must be at least 1 and at most `max` (substeps, iterations, threads), when
+    /// given.
+    fn count(&self, key: &str, v: Option<u32>, max: u32) -> R<Option<u32>> {
         match v {
             Some(0) => Err(self.err(key, "must be at least 1")),
+            Some(n) if n > max => Err(self.err(key, format!("must be at most {max}, got {n}"))),
             v => Ok(v),
+        }
+    }
+
+    /// A value that must lie in `lo..=hi`.
+    fn within(&self, key: &str, v: f64, (lo, hi): (f64, f64)) -> R<f64> {
+        self.finite(key, v)?;
+        if (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be between {lo} and {hi}, got {v}")))
         }
     }
 
@@ -83,12 +96,25 @@ impl Resolver<'_> {
             .transpose()?;
         let terrain = self.terrain(&file.terrain)?;
         let solver = self.solver(&file.solver)?;
+        if let Some(t) = &track
+            && (t.solver.dt_s.is_some() || t.solver.substeps.is_some())
+        {
+            self.substep_rate(
+                "track.solver",
+                t.solver.substeps.unwrap_or(solver.substeps),
+                t.solver.dt_s.unwrap_or(solver.dt_s),
+            )?;
+        }
         let settle = self.settle(&file.settle)?;
         let outputs = Outputs {
             mcap: file.outputs.mcap.clone(),
             json: file.outputs.json.clone(),
             record_rate_hz: match file.outputs.record_rate_hz {
-                Some(v) => self.positive("outputs.record_rate_hz", v)?,
+                Some(v) => self.within(
+                    "outputs.record_rate_hz",
+                    v,
+                    (f64::MIN_POSITIVE, limits::MAX_RECORD_RATE_HZ),
+                )?,
                 None => 50.0,
             },
         };
@@ -178,6 +204,20 @@ impl Resolver<'_> {
 
         if v.left.is_empty() {
             return Err(self.err("vehicle.left", "needs at least one station"));
+        }
+        for (key, n) in [
+            ("vehicle.left", v.left.len()),
+            ("vehicle.right", v.right.as_ref().map_or(0, Vec::len)),
+        ] {
+            if n > limits::MAX_STATIONS_PER_SIDE {
+                return Err(self.err(
+                    key,
+                    format!(
+                        "at most {} stations a side, got {n}",
+                        limits::MAX_STATIONS_PER_SIDE
+                    ),
+                ));
+            }
         }
         let mut stations = Vec::new();
         for (i, s) in v.left.iter().enumerate() {
@@ -285,6 +325,12 @@ impl Resolver<'_> {
             Some(c) => self.non_negative(&format!("{key}.cg_from_pivot_m"), c)?,
             None => len / 2.0,
         };
+        if cg > len {
+            return Err(self.err(
+                format!("{key}.cg_from_pivot_m"),
+                format!("the arm's centre of mass must lie between its pivot and its wheel (0 to length_m = {len} m), got {cg} m"),
+            ));
+        }
         let inertia = match a.inertia_kg_m2 {
             Some(i) => self.positive(&format!("{key}.inertia_kg_m2"), i)?,
             // A slender rod.
@@ -349,6 +395,15 @@ impl Resolver<'_> {
             )?,
             free_angle_rad: 0.0,
         };
+        if bar.diameter_m >= bar.active_length_m {
+            return Err(self.err(
+                format!("{key}.torsion_bar.diameter_m"),
+                format!(
+                    "a torsion bar's diameter must be smaller than its active length ({} m), got {} m",
+                    bar.active_length_m, bar.diameter_m
+                ),
+            ));
+        }
         let Some(h) = &s.hydrogas else {
             return Ok(SpringUnit::TorsionBar(bar));
         };
@@ -539,10 +594,24 @@ impl Resolver<'_> {
 
     fn track(&self, t: &TrackFile, vehicle: &Vehicle) -> R<Track> {
         let k = "track";
-        if t.shoes_per_side < 8 {
+        if !(8..=limits::MAX_SHOES_PER_SIDE).contains(&t.shoes_per_side) {
             return Err(self.err(
                 format!("{k}.shoes_per_side"),
-                format!("a loop needs at least 8 shoes, got {}", t.shoes_per_side),
+                format!(
+                    "a loop needs 8 to {} shoes, got {}",
+                    limits::MAX_SHOES_PER_SIDE,
+                    t.shoes_per_side
+                ),
+            ));
+        }
+        if t.return_rollers.len() > limits::MAX_RETURN_ROLLERS {
+            return Err(self.err(
+                format!("{k}.return_rollers"),
+                format!(
+                    "at most {} return rollers, got {}",
+                    limits::MAX_RETURN_ROLLERS,
+                    t.return_rollers.len()
+                ),
             ));
         }
         let pitch = self.positive(&format!("{k}.pitch_m"), t.pitch_m)?;
@@ -645,12 +714,16 @@ impl Resolver<'_> {
         }
 
         let sp = &t.sprocket;
-        let teeth = if sp.teeth >= 6 {
+        let teeth = if (6..=limits::MAX_SPROCKET_TEETH).contains(&sp.teeth) {
             sp.teeth
         } else {
             return Err(self.err(
                 format!("{k}.sprocket.teeth"),
-                "a sprocket needs at least 6 teeth",
+                format!(
+                    "a sprocket needs 6 to {} teeth, got {}",
+                    limits::MAX_SPROCKET_TEETH,
+                    sp.teeth
+                ),
             ));
         };
         let fit = crate::wrap::sprocket_pitch_radius(teeth, ls, lc);
@@ -775,12 +848,17 @@ impl Resolver<'_> {
                 Some(ts) => TrackSolver {
                     dt_s: ts
                         .dt_s
-                        .map(|v| self.positive(&format!("{k}.solver.dt_s"), v))
+                        .map(|v| self.within(&format!("{k}.solver.dt_s"), v, limits::DT_RANGE_S))
                         .transpose()?,
-                    substeps: self.at_least_one(&format!("{k}.solver.substeps"), ts.substeps)?,
-                    internal_pgs_iterations: self.at_least_one(
+                    substeps: self.count(
+                        &format!("{k}.solver.substeps"),
+                        ts.substeps,
+                        limits::MAX_SUBSTEPS,
+                    )?,
+                    internal_pgs_iterations: self.count(
                         &format!("{k}.solver.internal_pgs_iterations"),
                         ts.internal_pgs_iterations,
+                        limits::MAX_PGS_ITERATIONS,
                     )?,
                     contact_damping_ratio: ts
                         .contact_damping_ratio
@@ -821,9 +899,10 @@ impl Resolver<'_> {
                     .hull_inertial_mass_kg
                     .map(|v| self.positive(&format!("{k}.settle.hull_inertial_mass_kg"), v))
                     .transpose()?,
-                internal_pgs_iterations: self.at_least_one(
+                internal_pgs_iterations: self.count(
                     &format!("{k}.settle.internal_pgs_iterations"),
                     ts.internal_pgs_iterations,
+                    limits::MAX_PGS_ITERATIONS,
                 )?,
                 friction_in_bias_pass: ts.friction_in_bias_pass.unwrap_or(false),
             },
@@ -875,9 +954,29 @@ impl Resolver<'_> {
                 format!("the drive-over is a creep at walking pace: at most 20 km/h, got {speed}"),
             ));
         }
+        let distance = self.positive("drive.distance_m", d.distance_m)?;
+        if distance > limits::MAX_DRIVE_DISTANCE_M {
+            return Err(self.err(
+                "drive.distance_m",
+                format!(
+                    "must be at most {} m, got {distance}",
+                    limits::MAX_DRIVE_DISTANCE_M
+                ),
+            ));
+        }
+        if distance / (speed / 3.6) > limits::MAX_DRIVE_TIME_S {
+            return Err(self.err(
+                "drive.speed_kmh",
+                format!(
+                    "{distance} m at {speed} km/h take {:.0} s: the drive may take at most {} s",
+                    distance / (speed / 3.6),
+                    limits::MAX_DRIVE_TIME_S
+                ),
+            ));
+        }
         Ok(Drive {
             speed_mps: speed / 3.6,
-            distance_m: self.positive("drive.distance_m", d.distance_m)?,
+            distance_m: distance,
             ramp_s: match d.ramp_s {
                 Some(v) => self.non_negative("drive.ramp_s", v)?,
                 None => 1.0,
@@ -907,6 +1006,17 @@ impl Resolver<'_> {
 
     fn terrain(&self, t: &TerrainFile) -> R<Terrain> {
         let mu = self.non_negative("terrain.friction_coefficient", t.friction_coefficient)?;
+        if t.soil_patches.len() > limits::MAX_SOIL_PATCHES {
+            return Err(self.err(
+                "terrain.soil_patches",
+                format!(
+                    "at most {} soil patches, got {}",
+                    limits::MAX_SOIL_PATCHES,
+                    t.soil_patches.len()
+                ),
+            ));
+        }
+        let mut nodes = 0.0;
         let patches = t
             .soil_patches
             .iter()
@@ -929,13 +1039,24 @@ impl Resolver<'_> {
                 if y1 <= y0 {
                     return Err(self.err(format!("{k}.y_max_m"), "must be larger than y_min_m"));
                 }
+                let spacing = self.positive(&format!("{k}.node_spacing_m"), p.node_spacing_m)?;
+                nodes += ((x1 - x0) / spacing + 1.0) * ((y1 - y0) / spacing + 1.0);
+                if nodes > limits::MAX_SOIL_NODES {
+                    return Err(self.err(
+                        format!("{k}.node_spacing_m"),
+                        format!(
+                            "the soil patches would need {nodes:.3e} grid nodes at this spacing; at most {:.0e} over all patches",
+                            limits::MAX_SOIL_NODES
+                        ),
+                    ));
+                }
                 Ok(SoilPatch {
                     soil,
                     x_min_m: x0,
                     x_max_m: x1,
                     y_min_m: y0,
                     y_max_m: y1,
-                    node_spacing_m: self.positive(&format!("{k}.node_spacing_m"), p.node_spacing_m)?,
+                    node_spacing_m: spacing,
                 })
             })
             .collect::<R<Vec<_>>>()?;
@@ -993,17 +1114,21 @@ impl Resolver<'_> {
 
     fn solver(&self, s: &SolverFile) -> R<SolverSettings> {
         let d = SolverSettings::default();
-        Ok(SolverSettings {
+        let settings = SolverSettings {
             dt_s: s
                 .dt_s
-                .map(|v| self.positive("solver.dt_s", v))
+                .map(|v| self.within("solver.dt_s", v, limits::DT_RANGE_S))
                 .transpose()?
                 .unwrap_or(d.dt_s),
             substeps: self
-                .at_least_one("solver.substeps", s.substeps)?
+                .count("solver.substeps", s.substeps, limits::MAX_SUBSTEPS)?
                 .unwrap_or(d.substeps),
             internal_pgs_iterations: self
-                .at_least_one("solver.internal_pgs_iterations", s.internal_pgs_iterations)?
+                .count(
+                    "solver.internal_pgs_iterations",
+                    s.internal_pgs_iterations,
+                    limits::MAX_PGS_ITERATIONS,
+                )?
                 .unwrap_or(d.internal_pgs_iterations),
             warmstart_joints: s.warmstart_joints.unwrap_or(d.warmstart_joints),
             contact_natural_frequency_hz: s
@@ -1022,9 +1147,27 @@ impl Resolver<'_> {
                 .transpose()?
                 .unwrap_or(d.contact_prediction_distance_m),
             threads: self
-                .at_least_one("solver.threads", s.threads)?
+                .count("solver.threads", s.threads, limits::MAX_THREADS)?
                 .unwrap_or(d.threads),
-        })
+        };
+        self.substep_rate("solver", settings.substeps, settings.dt_s)?;
+        Ok(settings)
+    }
+
+    /// `substeps / dt_s` within [`limits::MAX_SUBSTEP_RATE_HZ`] (`table`: `solver` or
+    /// `track.solver`).
+    fn substep_rate(&self, table: &str, substeps: u32, dt_s: f64) -> R<()> {
+        let rate = f64::from(substeps) / dt_s;
+        if rate > limits::MAX_SUBSTEP_RATE_HZ {
+            return Err(self.err(
+                format!("{table}.substeps"),
+                format!(
+                    "{substeps} substeps of a {dt_s} s step are {rate:.3e} substeps a simulated second; at most {:.0e}",
+                    limits::MAX_SUBSTEP_RATE_HZ
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn settle(&self, s: &SettleFile) -> R<SettleSettings> {
@@ -1040,7 +1183,14 @@ impl Resolver<'_> {
                 Some(v) => self.non_negative("settle.drop_height_m", v)?,
                 None => d.drop_height_m,
             },
-            max_time_s: pos("settle.max_time_s", s.max_time_s, d.max_time_s)?,
+            max_time_s: match s.max_time_s {
+                Some(v) => self.within(
+                    "settle.max_time_s",
+                    v,
+                    (f64::MIN_POSITIVE, limits::MAX_SETTLE_TIME_S),
+                )?,
+                None => d.max_time_s,
+            },
             hull_speed_tol_mps: pos(
                 "settle.hull_speed_tol_mps",
                 s.hull_speed_tol_mps,

@@ -60,6 +60,22 @@ pub enum SimError {
         /// Simulated time, s.
         time_s: f64,
     },
+    /// A hydrogas strut used up its gas volume ([`tracksim_suspension::HydrogasStrut::is_bottomed`]).
+    #[error(
+        "station {station} ({key}): the hydrogas strut bottoms out (travel {travel_m:.4} m of {max_travel_m:.4} m) at t = {time_s:.3} s"
+    )]
+    StrutBottomed {
+        /// `L3`.
+        station: String,
+        /// `vehicle.left[2]`.
+        key: String,
+        /// Strut travel, m.
+        travel_m: f64,
+        /// The travel at which the gas volume vanishes, m.
+        max_travel_m: f64,
+        /// Simulated time, s.
+        time_s: f64,
+    },
     /// A wheel that had touched the ground carried no load for a sustained time.
     #[error(
         "station {station} ({key}): the wheel left the ground at t = {since_s:.3} s and stayed off for {duration_s:.3} s"
@@ -80,9 +96,9 @@ impl SimError {
     /// The station label (`L3`) for errors about one station.
     pub fn station(&self) -> Option<&str> {
         match self {
-            SimError::ArmOnStop { station, .. } | SimError::WheelOffGround { station, .. } => {
-                Some(station)
-            }
+            SimError::ArmOnStop { station, .. }
+            | SimError::WheelOffGround { station, .. }
+            | SimError::StrutBottomed { station, .. } => Some(station),
             _ => None,
         }
     }

@@ -333,6 +333,24 @@ impl RoadStation {
         }
     }
 
+    /// A hydrogas strut that has used up its gas stops the run at once: past it the gas law has no
+    /// value, and close to it the explicit torque would throw the vehicle.
+    pub(crate) fn check_strut(&self, t: f64) -> Result<(), SimError> {
+        if let Some(strut) = self.st.spring.strut() {
+            let travel = strut.lever.travel_m(self.beta);
+            if strut.is_bottomed(travel) {
+                return Err(SimError::StrutBottomed {
+                    station: self.label.clone(),
+                    key: self.st.key.clone(),
+                    travel_m: travel,
+                    max_travel_m: strut.max_travel_m(),
+                    time_s: t,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// A wheel off the ground or an arm on a stop for too long stops the run. `lift_off_n`: the
     /// load below which the wheel counts as off.
     pub(crate) fn check(

@@ -153,6 +153,9 @@ impl Simulation {
         self.time_s = self.steps as f64 * self.dt_s();
         self.check_finite()?;
         self.read_arms();
+        for s in &self.stations {
+            s.check_strut(self.time_s)?;
+        }
         for (i, s) in self.stations.iter_mut().enumerate() {
             s.read_load(&self.world, self.terrain.wheel_force_z_n(i));
         }
