@@ -131,7 +131,8 @@ fn ctrl_c_leaves_a_readable_recording_of_what_was_simulated() {
     assert!(kill.success());
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    // 128 + SIGINT: the signal stopped the run, after it finished the recording.
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
     assert!(stderr.contains("interrupted at t ="), "{stderr}");
     let text = python_check(&mcap, "interrupted");
     assert!(text.contains("status interrupted"), "{text}");

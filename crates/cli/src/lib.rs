@@ -73,7 +73,12 @@ pub fn main() -> ExitCode {
             for cause in e.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
-            ExitCode::FAILURE
+            // Stopped by a signal: 128 + its number (130 for SIGINT, 143 for SIGTERM), as a shell
+            // reports a process the signal ended, after the run finished what it writes.
+            match simulate::STOP_SIGNAL.load(std::sync::atomic::Ordering::SeqCst) {
+                sig @ 1..=127 => ExitCode::from(128 + sig as u8),
+                _ => ExitCode::FAILURE,
+            }
         }
     }
 }

@@ -28,15 +28,34 @@ pub struct RunChoices {
     pub mcap: Option<std::path::PathBuf>,
 }
 
-/// Set by Ctrl-C: the run stops at the next step and finishes what it writes.
+/// Set by SIGINT (Ctrl-C) or SIGTERM (a scheduler's stop, `kill`): the run stops at the next step
+/// and finishes what it writes.
 pub static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-/// Route Ctrl-C to [`INTERRUPTED`] (once per process).
+/// The signal that set [`INTERRUPTED`] (0 while none came): the exit code is 128 + it.
+pub static STOP_SIGNAL: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
+
+/// Route SIGINT and SIGTERM to [`INTERRUPTED`] (once per process). A second one ends the process
+/// at once, by the signal's default action.
 pub fn catch_ctrl_c() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    use std::sync::atomic::{AtomicBool, Ordering};
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
-        // If a handler cannot be installed the default (immediate exit) stays: no worse than before.
-        let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
+        let armed = std::sync::Arc::new(AtomicBool::new(false));
+        for sig in [SIGINT, SIGTERM] {
+            // If a handler cannot be installed the default (immediate exit) stays: no worse than
+            // before. The conditional default first: it acts only once `armed` is set.
+            let _ = signal_hook::flag::register_conditional_default(sig, armed.clone());
+            let _ = signal_hook::flag::register(sig, armed.clone());
+            // SAFETY: the action only stores to atomics, which is async-signal-safe.
+            let _ = unsafe {
+                signal_hook::low_level::register(sig, move || {
+                    STOP_SIGNAL.store(sig, Ordering::SeqCst);
+                    INTERRUPTED.store(true, Ordering::SeqCst);
+                })
+            };
+        }
     });
 }
 

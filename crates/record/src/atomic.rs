@@ -5,6 +5,10 @@
 //! by the `tempfile` crate), synced, and renamed onto the target, which is atomic within one
 //! folder. A temporary file that is dropped before [`AtomicFile::persist`] (an error, a panic, an
 //! abandoned recording) is deleted by `tempfile`.
+//!
+//! A target that exists and is not a regular file (a device such as `/dev/null` or `/dev/full`, a
+//! pipe) is written directly: renaming onto it would replace the device with a file. Its write
+//! errors (`/dev/full`: no space left) are the writer's errors. A folder is refused.
 
 use std::io::{self, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
@@ -27,8 +31,16 @@ pub struct AtomicWriteError {
 /// A file being written beside its target, renamed onto it by [`AtomicFile::persist`].
 #[derive(Debug)]
 pub struct AtomicFile {
-    temp: NamedTempFile,
+    inner: Inner,
     target: PathBuf,
+}
+
+#[derive(Debug)]
+enum Inner {
+    /// A regular file: the hidden temporary file beside it.
+    Temp(NamedTempFile),
+    /// A device or pipe: the target itself.
+    Direct(std::fs::File),
 }
 
 impl AtomicFile {
@@ -46,6 +58,29 @@ impl AtomicFile {
                 "not a file path",
             ))
         })?;
+        match std::fs::metadata(&target) {
+            Ok(meta) if meta.is_dir() => {
+                return Err(fail(io::Error::new(
+                    io::ErrorKind::IsADirectory,
+                    "is a folder, not a file",
+                )));
+            }
+            Ok(meta) if !meta.is_file() => {
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(&target)
+                    .map_err(|source| AtomicWriteError {
+                        file: target.clone(),
+                        what: "opening it (not a regular file: written directly)",
+                        source,
+                    })?;
+                return Ok(AtomicFile {
+                    inner: Inner::Direct(file),
+                    target,
+                });
+            }
+            _ => {}
+        }
         let dir = target
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
@@ -61,12 +96,18 @@ impl AtomicFile {
             builder.permissions(std::fs::Permissions::from_mode(0o666));
         }
         let temp = builder.tempfile_in(dir).map_err(fail)?;
-        Ok(AtomicFile { temp, target })
+        Ok(AtomicFile {
+            inner: Inner::Temp(temp),
+            target,
+        })
     }
 
-    /// The temporary file being written.
+    /// The temporary file being written (the target itself when it is not a regular file).
     pub fn temp_path(&self) -> &Path {
-        self.temp.path()
+        match &self.inner {
+            Inner::Temp(t) => t.path(),
+            Inner::Direct(_) => &self.target,
+        }
     }
 
     /// The file it will become.
@@ -77,11 +118,18 @@ impl AtomicFile {
     /// Sync the file to disk and rename it onto its target (replacing any file there); returns
     /// the target. On an error the temporary file is deleted.
     pub fn persist(self) -> Result<PathBuf, AtomicWriteError> {
-        let AtomicFile { temp, target } = self;
+        let AtomicFile { inner, target } = self;
         let fail = |what, source| AtomicWriteError {
             file: target.clone(),
             what,
             source,
+        };
+        let temp = match inner {
+            Inner::Temp(t) => t,
+            Inner::Direct(mut f) => {
+                f.flush().map_err(|e| fail("writing", e))?;
+                return Ok(target);
+            }
         };
         temp.as_file()
             .sync_all()
@@ -94,21 +142,33 @@ impl AtomicFile {
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.temp.write(buf)
+        match &mut self.inner {
+            Inner::Temp(t) => t.write(buf),
+            Inner::Direct(f) => f.write(buf),
+        }
     }
 
     fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
-        self.temp.write_all(buf)
+        match &mut self.inner {
+            Inner::Temp(t) => t.write_all(buf),
+            Inner::Direct(f) => f.write_all(buf),
+        }
     }
 
     fn flush(&mut self) -> io::Result<()> {
-        self.temp.flush()
+        match &mut self.inner {
+            Inner::Temp(t) => t.flush(),
+            Inner::Direct(f) => f.flush(),
+        }
     }
 }
 
 impl Seek for AtomicFile {
     fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
-        self.temp.seek(pos)
+        match &mut self.inner {
+            Inner::Temp(t) => t.seek(pos),
+            Inner::Direct(f) => f.seek(pos),
+        }
     }
 }
 
@@ -147,6 +207,21 @@ mod tests {
         }
         let err = write_whole(dir.path().join("no/such/out.json"), b"x").unwrap_err();
         assert!(err.to_string().contains("out.json"), "{err}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_device_is_written_not_replaced() {
+        // Renaming onto /dev/full once replaced the device with the recording (as root).
+        let err = write_whole("/dev/full", b"x").unwrap_err();
+        assert_eq!(err.source.raw_os_error(), Some(28), "ENOSPC: {err}");
+        let meta = std::fs::metadata("/dev/full").unwrap();
+        assert!(!meta.is_file(), "/dev/full is still a device");
+        write_whole("/dev/null", b"x").unwrap();
+        assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
+        let dir = tempfile::tempdir().unwrap();
+        let err = write_whole(dir.path(), b"x").unwrap_err();
+        assert!(err.to_string().contains("is a folder"), "{err}");
     }
 
     #[test]
