@@ -379,3 +379,36 @@ fn a_bar_too_soft_to_hold_the_hull_names_the_bump_stop() {
         &["rests on its bump stop", "cannot carry the weight"],
     );
 }
+
+#[test]
+fn an_idler_inside_the_loop_fails_check() {
+    // Moved between the road wheels the idler no longer bounds the loop: its tensioner cannot
+    // change the loop's length.
+    assert_error(
+        "idler_inside",
+        &replaced("x_m = 3.29", "x_m = 1.0"),
+        &["track.shoes_per_side", "move the idler"],
+    );
+}
+
+#[test]
+fn the_drop_settle_names_the_bump_stop_of_a_bar_too_soft_as_the_statics_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("soft.toml");
+    std::fs::write(&path, replaced("diameter_m = 0.058", "diameter_m = 0.02")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
+        .args([
+            "settle",
+            path.to_str().unwrap(),
+            "--no-track",
+            "--from-drop",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("rests on its bump stop") && stderr.contains("vehicle.left["),
+        "{stderr}"
+    );
+}
