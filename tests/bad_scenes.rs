@@ -412,3 +412,21 @@ fn the_drop_settle_names_the_bump_stop_of_a_bar_too_soft_as_the_statics_do() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_stiffness_step_too_fine_is_refused() {
+    // 1e-9° once meant 1.8e11 rows: no answer within 10 s.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("paper.toml");
+    std::fs::write(&path, PAPER).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
+        .args(["stiffness", path.to_str().unwrap(), "--step-deg", "1e-9"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("--step-deg: must be at least 0.01"),
+        "{stderr}"
+    );
+}

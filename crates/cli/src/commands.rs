@@ -668,9 +668,10 @@ struct StiffnessPointJson {
 }
 
 pub fn stiffness(a: StiffnessArgs) -> Result<()> {
-    if !(a.step_deg.is_finite() && a.step_deg > 0.0) {
+    // At most 18 000 rows a station over the 180° an arm can swing.
+    if !(a.step_deg.is_finite() && a.step_deg >= 0.01) {
         bail!(
-            "--step-deg: must be a positive number of degrees, got {}",
+            "--step-deg: must be at least 0.01 degrees, got {}",
             a.step_deg
         );
     }
