@@ -6,16 +6,28 @@ const PAPER: &str = include_str!("../scenes/paper-7wheel-torsion.toml");
 
 /// Write `text` as a scene, run `tracksim check` on it, and return (exit code, stderr).
 fn check(name: &str, text: &str) -> (i32, String) {
+    run_on(name, text, &["check", "{}"])
+}
+
+/// Write `text` as `name.toml` and run `tracksim ARGS…` on it (`{}` in `args` is the scene's
+/// path); (exit code, stderr).
+fn run_on(name: &str, text: &str, args: &[&str]) -> (i32, String) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
+    let path = path.to_str().unwrap();
+    let args: Vec<&str> = args
+        .iter()
+        .map(|a| if *a == "{}" { path } else { a })
+        .collect();
     let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
-        .arg("check")
-        .arg(&path)
+        .args(&args)
         .output()
         .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    (out.status.code().unwrap_or(-1), stderr)
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn replaced(from: &str, to: &str) -> String {
@@ -245,16 +257,9 @@ fn a_huge_thread_count_is_refused() {
 
 #[test]
 fn a_huge_thread_count_on_the_command_line_is_refused() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("paper.toml");
-    std::fs::write(&path, PAPER).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
-        .args(["settle", path.to_str().unwrap(), "--threads", "100000"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let (code, stderr) = run_on("paper", PAPER, &["settle", "{}", "--threads", "100000"]);
     // clap's usage error: exit 2, the flag and the range named.
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(code, 2, "{stderr}");
     assert!(
         stderr.contains("--threads") && stderr.contains("1..=256"),
         "{stderr}"
@@ -393,20 +398,12 @@ fn an_idler_inside_the_loop_fails_check() {
 
 #[test]
 fn the_drop_settle_names_the_bump_stop_of_a_bar_too_soft_as_the_statics_do() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("soft.toml");
-    std::fs::write(&path, replaced("diameter_m = 0.058", "diameter_m = 0.02")).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
-        .args([
-            "settle",
-            path.to_str().unwrap(),
-            "--no-track",
-            "--from-drop",
-        ])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let (code, stderr) = run_on(
+        "soft",
+        &replaced("diameter_m = 0.058", "diameter_m = 0.02"),
+        &["settle", "{}", "--no-track", "--from-drop"],
+    );
+    assert_eq!(code, 1, "{stderr}");
     assert!(
         stderr.contains("rests on its bump stop") && stderr.contains("vehicle.left["),
         "{stderr}"
@@ -416,17 +413,28 @@ fn the_drop_settle_names_the_bump_stop_of_a_bar_too_soft_as_the_statics_do() {
 #[test]
 fn a_stiffness_step_too_fine_is_refused() {
     // 1e-9° once meant 1.8e11 rows: no answer within 10 s.
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("paper.toml");
-    std::fs::write(&path, PAPER).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
-        .args(["stiffness", path.to_str().unwrap(), "--step-deg", "1e-9"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let (code, stderr) = run_on("paper", PAPER, &["stiffness", "{}", "--step-deg", "1e-9"]);
+    assert_eq!(code, 1, "{stderr}");
     assert!(
         stderr.contains("--step-deg: must be at least 0.01"),
         "{stderr}"
+    );
+}
+
+#[test]
+fn a_part_placed_at_the_end_of_the_float_range_names_its_key() {
+    // Found by the fuzzer (seed 1, input 3005): a return roller at x = f64::MAX made the track's
+    // sag model ask for a vector of 1.8e310 points ("capacity overflow", a panic).
+    assert!(PAPER.contains("x_m = 2.30\nz_m = 0.43"));
+    assert_error(
+        "roller_far",
+        &replaced(
+            "x_m = 2.30\nz_m = 0.43",
+            "x_m = 1.7976931348623157e308\nz_m = 0.43",
+        ),
+        &[
+            "track.return_rollers[0].x_m",
+            "within 100 m of the hull origin",
+        ],
     );
 }

@@ -107,6 +107,11 @@ fn endless_tracked_settle(dir: &Path, mcap: &Path) -> Child {
     );
     let scene = dir.join("endless.toml");
     std::fs::write(&scene, text).unwrap();
+    recorded_settle(&scene, mcap)
+}
+
+/// `tracksim settle SCENE --mcap MCAP`, its stderr piped.
+fn recorded_settle(scene: &Path, mcap: &Path) -> Child {
     tracksim()
         .args([
             "settle",
@@ -223,17 +228,7 @@ fn sigint_and_sigterm_during_a_drive_finish_the_recording() {
         let scene = dir.path().join("drive.toml");
         std::fs::write(&scene, &text).unwrap();
         let mcap = dir.path().join("drive.mcap");
-        let mut child = tracksim()
-            .args([
-                "settle",
-                scene.to_str().unwrap(),
-                "--mcap",
-                mcap.to_str().unwrap(),
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let mut child = recorded_settle(&scene, &mcap);
         let stderr = child.stderr.take().unwrap();
         let mut lines = BufReader::new(stderr).lines();
         let mut seen = Vec::new();

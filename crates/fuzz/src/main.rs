@@ -106,7 +106,8 @@ enum Cmd {
         #[command(flatten)]
         common: Common,
         /// The input's number.
-        k: u64,
+        #[arg(long)]
+        input: u64,
     },
     /// A worker (started by `run`): inputs from, from + step, … below to.
     #[command(hide = true)]
@@ -151,7 +152,7 @@ fn run_cli() -> Result<ExitCode> {
             worker(&common, from, step, to)?;
             Ok(ExitCode::SUCCESS)
         }
-        Cmd::Show { common, k } => {
+        Cmd::Show { common, input: k } => {
             let corpus = tracksim_fuzz::corpus(&default_corpus(&common.corpus))?;
             let donors = tracksim_fuzz::donors(&corpus);
             let (i, text, applied) = tracksim_fuzz::input(common.seed, k, &corpus, &donors);

@@ -2,6 +2,9 @@
 //! one is refused while it is read, with the key and the bound, before anything is allocated for
 //! it; each bound is far beyond any vehicle or study we know of (docs/reliability.md).
 
+/// How far from the hull origin a position on the vehicle may lie (pivots, the hull's centre of
+/// gravity, the sprocket, idler and rollers), m.
+pub const MAX_POSITION_M: f64 = 100.0;
 /// Road-wheel stations on one side.
 pub const MAX_STATIONS_PER_SIDE: usize = 32;
 /// Shoes in one side's loop (tanks have 70–110).

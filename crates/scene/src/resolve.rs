@@ -80,6 +80,30 @@ impl Resolver<'_> {
         }
     }
 
+    /// A position in hull coordinates: finite and within [`limits::MAX_POSITION_M`] of the origin.
+    fn position(&self, key: &str, v: f64) -> R<f64> {
+        self.finite(key, v)?;
+        if v.abs() <= limits::MAX_POSITION_M {
+            Ok(v)
+        } else {
+            Err(self.err(
+                key,
+                format!(
+                    "a position on the vehicle must lie within {} m of the hull origin, got {v}",
+                    limits::MAX_POSITION_M
+                ),
+            ))
+        }
+    }
+
+    /// [`Self::position`] for each component.
+    fn position3(&self, key: &str, v: [f64; 3]) -> R<Vector3<f64>> {
+        for (i, c) in v.iter().enumerate() {
+            self.position(&format!("{key}[{i}]"), *c)?;
+        }
+        Ok(Vector3::from(v))
+    }
+
     fn vec3(&self, key: &str, v: [f64; 3]) -> R<Vector3<f64>> {
         for (i, c) in v.iter().enumerate() {
             self.finite(&format!("{key}[{i}]"), *c)?;
@@ -178,7 +202,7 @@ impl Resolver<'_> {
         };
         let hull = Hull {
             mass_kg: mass,
-            cg_m: self.vec3("vehicle.hull.cg_m", h.cg_m)?,
+            cg_m: self.position3("vehicle.hull.cg_m", h.cg_m)?,
             inertia_kg_m2: inertia,
             size_m: size,
             design_clearance_m: h
@@ -560,9 +584,9 @@ impl Resolver<'_> {
             ));
         }
         spring.bar_mut().free_angle_rad = free.to_radians();
-        let mut pivot = self.vec3(&format!("{key}.pivot_m"), s.pivot_m)?;
+        let mut pivot = self.position3(&format!("{key}.pivot_m"), s.pivot_m)?;
         let mut wheel_y = match s.wheel_y_m {
-            Some(y) => self.finite(&format!("{key}.wheel_y_m"), y)?,
+            Some(y) => self.position(&format!("{key}.wheel_y_m"), y)?,
             None => pivot.y,
         };
         if mirrored {
@@ -741,8 +765,8 @@ impl Resolver<'_> {
         }
         let sp_mass = self.positive(&format!("{k}.sprocket.mass_kg"), sp.mass_kg)?;
         let sprocket = Sprocket {
-            x_m: self.finite(&format!("{k}.sprocket.x_m"), sp.x_m)?,
-            z_m: self.finite(&format!("{k}.sprocket.z_m"), sp.z_m)?,
+            x_m: self.position(&format!("{k}.sprocket.x_m"), sp.x_m)?,
+            z_m: self.position(&format!("{k}.sprocket.z_m"), sp.z_m)?,
             pitch_radius_m: fit,
             teeth,
             mass_kg: sp_mass,
@@ -773,8 +797,8 @@ impl Resolver<'_> {
                 ));
             }
             Ok(TrackWheel {
-                x_m: self.finite(&format!("{wk}.x_m"), w.x_m)?,
-                z_m: self.finite(&format!("{wk}.z_m"), w.z_m)?,
+                x_m: self.position(&format!("{wk}.x_m"), w.x_m)?,
+                z_m: self.position(&format!("{wk}.z_m"), w.z_m)?,
                 radius_m: r,
                 width_m: width_w,
                 twin_gap_m: gap,

@@ -284,7 +284,8 @@ impl Belt {
         }
         let ((ka, sa), (kb, sb)) = (tops[0], tops[tops.len() - 1]);
         let (a, b) = (self.segs[ka].at(sa), self.segs[kb].at(sb));
-        if kb <= ka || a[0] - b[0] < 1e-3 {
+        // A bottom run longer than a kilometre is no vehicle's (validation refuses one): no sag.
+        if kb <= ka || a[0] - b[0] < 1e-3 || !(a[0] - b[0] < 1000.0) {
             return self;
         }
         let n = (((a[0] - b[0]) / 0.01).ceil() as usize).max(8);
