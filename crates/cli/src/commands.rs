@@ -245,12 +245,21 @@ fn create_parent(file: &Path) -> Result<()> {
     }
 }
 
-/// Every `*.toml` in a folder, one verdict line each; fails when any scene fails.
+/// Every `*.toml` in a folder but the sweep files (`*.sweep.toml`), one verdict line each; fails
+/// when any scene fails.
 fn run_folder(dir: &Path, choices: &RunChoices) -> Result<()> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("reading {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .filter(|p| {
+            // A sweep file (docs/sweeps.md) is not a scene: `tracksim sweep` runs it.
+            let sweep = p.to_string_lossy().ends_with(".sweep.toml");
+            if sweep {
+                println!("skip {}: a sweep file (tracksim sweep)", p.display());
+            }
+            !sweep
+        })
         .collect();
     paths.sort();
     if paths.is_empty() {

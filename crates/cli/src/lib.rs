@@ -10,6 +10,7 @@ mod plate_test;
 mod progress;
 mod scenes;
 mod simulate;
+pub mod sweep;
 
 use std::process::ExitCode;
 
@@ -44,6 +45,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Road-arm stiffness against arm angle for every station (eq 2, 3, 5; Figure 4).
     Stiffness(commands::StiffnessArgs),
+    /// Run a parameter sweep (or a shard of one), or merge its results (`sweep merge DIR`).
+    Sweep(sweep::SweepArgs),
 }
 
 /// Parse the arguments, run the command, print any error with its causes, and give the exit code.
@@ -63,6 +66,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::bench(a),
         Command::Report(a) => commands::report(a),
         Command::PlateTest(a) => plate_test::plate_test(a),
+        Command::Sweep(a) => sweep::sweep(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -10,6 +10,8 @@
 //!   paper, eq (5); for a hybrid unit the torsion bar's share);
 //! - `report.md`: the tables and the pictures.
 //!
+//! [`sensitivity::sensitivity_png`] draws a sweep's sensitivity figure (`tracksim sweep merge`).
+//!
 //! The scene is loaded again from the text kept in the recording's `scene` metadata. Every file is
 //! written whole or not at all (a temporary name, then a rename).
 //!
@@ -25,6 +27,7 @@ mod error;
 pub mod pad;
 mod plots;
 pub mod read;
+pub mod sensitivity;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -32,8 +32,12 @@ pub struct SweepFile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RunKind {
-    /// The analytic statics (`tracksim statics --json`, with the track's when the scene has one).
+    /// The paper's analytic statics on the road wheels (`tracksim statics --json` without the
+    /// `track` object): microseconds a case.
     Statics,
+    /// The analytic statics and the statics with the track (`tracksim statics --json`, the
+    /// `track` object and each station's `load_with_track_n`): a fraction of a second a case.
+    StaticsWithTrack,
     /// The settle on the road wheels (`tracksim settle --no-track --json`).
     BareSettle,
     /// The settle on the tracks, without the scene's `[drive]` (`tracksim settle --json`).
@@ -47,6 +51,7 @@ impl RunKind {
     pub fn name(self) -> &'static str {
         match self {
             RunKind::Statics => "statics",
+            RunKind::StaticsWithTrack => "statics_with_track",
             RunKind::BareSettle => "bare_settle",
             RunKind::TrackedSettle => "tracked_settle",
             RunKind::Drive => "drive",
@@ -55,7 +60,7 @@ impl RunKind {
 
     /// True for the kinds that run the multibody simulation.
     pub fn simulates(self) -> bool {
-        self != RunKind::Statics
+        !matches!(self, RunKind::Statics | RunKind::StaticsWithTrack)
     }
 }
 

@@ -75,15 +75,16 @@ pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
             serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
         let header: CaseHeader = serde_json::from_value(v["sweep_case"].clone())
             .map_err(|e| bad(format!("not a sweep case's result: {e}")))?;
+        // (A JSON object has no order: match the values by key.)
         let same = header.case == k
             && header.parameters.0.len() == values.len()
-            && header
-                .parameters
-                .0
-                .iter()
-                .zip(values)
-                .zip(&manifest.keys)
-                .all(|(((key, p), q), mk)| key == mk && p == q);
+            && manifest.keys.iter().zip(values).all(|(key, q)| {
+                header
+                    .parameters
+                    .0
+                    .iter()
+                    .any(|(hk, p)| hk == key && p == q)
+            });
         if !same {
             return Err(bad(format!(
                 "case {} with other parameters than case {k} of the plan in {}: results of another sweep",
