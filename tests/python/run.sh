@@ -3,6 +3,7 @@
 # `mcap-protobuf-support` packages (pinned in requirements.txt).
 #
 #   tests/python/run.sh RUN.mcap [check_mcap.py options, e.g. --expect-status interrupted]
+#   tests/python/run.sh check_k8s.py deploy/k8s/sweep-job.yaml    (another script of this folder)
 #
 # Creates (once) a virtual environment under target/py-venv from the package index and reuses it
 # while requirements.txt is unchanged. Needs python3 with the venv module.
@@ -34,4 +35,8 @@ if [ ! -x "$venv/bin/python" ] || ! cmp -s "$req" "$stamp"; then
     cp "$req" "$stamp"
 fi
 flock -u 9
-exec "$venv/bin/python" "$here/check_mcap.py" "$@"
+script="check_mcap.py"
+case "$1" in
+    *.py) script="$1"; shift ;;
+esac
+exec "$venv/bin/python" "$here/$script" "$@"
