@@ -44,7 +44,11 @@ fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
 /// above a row of hull-pitch panels, one column per key.
 pub fn sensitivity_png(path: &Path, data: &SensitivityData<'_>) -> Result<(), ReportError> {
     let columns = data.keys.len().max(1);
-    let panel_w = if columns <= 2 { 600 } else { 420 };
+    let panel_w = match columns {
+        0..=2 => 600,
+        3..=4 => 420,
+        _ => 330,
+    };
     let size = ((panel_w * columns as u32).max(900), 820);
     let (load_lo, load_hi) = span(
         data.loads_n
