@@ -476,3 +476,68 @@ fn the_dockerfile_is_multi_stage_and_copies_what_exists() {
         "the build context leaves target/ out"
     );
 }
+
+#[test]
+fn a_shard_of_the_shipped_study_runs_and_the_merge_counts_the_rest_missing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("paper-design");
+    let study = format!("{ROOT}/scenes/sweeps/paper-design.sweep.toml");
+    let out = ok(
+        &[
+            "sweep",
+            &study,
+            "--out",
+            dir.to_str().unwrap(),
+            "--shard",
+            "7/50",
+        ],
+        &[],
+    );
+    // 3 bar diameters × 500 hypercube samples = 1500 cases, 30 in each of 50 shards.
+    assert!(out.contains("shard 7/50: ran 30 cases (30 ok"), "{out}");
+    let table = merged_csv(&dir);
+    assert_eq!(table.lines().count(), 1501);
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("- missing: 1470") && summary.contains("- ok: 30"),
+        "{summary}"
+    );
+    assert!(summary.contains("## Against the goal"), "{summary}");
+}
+
+#[test]
+fn a_case_without_an_equilibrium_is_a_failed_row_with_its_reason() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = tmp.path().join("heavy.sweep.toml");
+    // 200 t on the paper vehicle's bars puts the arms past their bump stops: no equilibrium.
+    std::fs::write(
+        &sweep,
+        format!(
+            "scene = \"{}\"\nrun = \"statics\"\n[[vary]]\nkey = \"vehicle.hull.mass_kg\"\nvalues = [41750.575, 200000.0]\n",
+            scene("paper-7wheel-torsion.toml")
+        ),
+    )
+    .unwrap();
+    let dir = tmp.path().join("out");
+    let out = ok(
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(
+        out.contains("ran 2 cases (1 ok, 0 not settled, 1 failed)"),
+        "{out}"
+    );
+    let table = merged_csv(&dir);
+    let row: Vec<&str> = table.lines().nth(2).unwrap().split(',').collect();
+    assert_eq!(&row[..3], ["1", "failed", "200000"]);
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("- 1 case (1): failed: ") && summary.contains("no static equilibrium"),
+        "{summary}"
+    );
+}

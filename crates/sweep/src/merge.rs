@@ -144,6 +144,25 @@ pub fn merge(dir: &Path) -> Result<Merged, SweepError> {
     })
 }
 
+/// A case's message without its scene's `[case N]` tag, so that the cases failing for one reason
+/// are listed together.
+fn without_case_number(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(i) = rest.find(" [case ") {
+        out.push_str(&rest[..i]);
+        match rest[i..].find(']') {
+            Some(j) => rest = &rest[i + j + 1..],
+            None => {
+                rest = &rest[i..];
+                break;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
 fn opt(x: Option<f64>) -> String {
     x.map_or(String::new(), |x| x.to_string())
 }
@@ -230,7 +249,7 @@ impl Merged {
         let mut why: BTreeMap<String, Vec<usize>> = BTreeMap::new();
         for r in self.rows.iter().filter(|r| r.status != "ok") {
             let reason = match (&r.error, r.status.as_str()) {
-                (Some(e), s) => format!("{s}: {e}"),
+                (Some(e), s) => format!("{s}: {}", without_case_number(e)),
                 (None, "missing") => "missing: no result yet (a shard not run, or killed)".into(),
                 (None, s) => s.to_string(),
             };
@@ -344,4 +363,18 @@ pub struct Sensitivity {
     pub loads_n: Vec<(String, Vec<f64>)>,
     /// The hull's pitch per case, °.
     pub pitch_deg: Vec<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn messages_are_grouped_without_their_case_number() {
+        assert_eq!(
+            super::without_case_number(
+                "a.toml [case 12]: no static equilibrium; b.toml [case 3]: x"
+            ),
+            "a.toml: no static equilibrium; b.toml: x"
+        );
+        assert_eq!(super::without_case_number("plain"), "plain");
+    }
 }
