@@ -3,9 +3,10 @@
 
 Reads the file with the Python `mcap` package and decodes every message using only the schemas in
 the file: protobuf channels through `mcap-protobuf-support` (foxglove.SceneUpdate,
-foxglove.FrameTransforms), JSON channels through a JSON decoder that also checks each message
-against the required keys of its JSON schema. Then checks the topics, the log times, the metadata
-and the run status.
+foxglove.FrameTransforms and the series: tracksim.Stations, tracksim.Hull, …, from the descriptors
+in the file), JSON channels (`/result`) through a JSON decoder that also checks each message
+against the required keys of its JSON schema. Then checks the topics, that the series are
+protobuf, the log times, the metadata and the run status.
 
     python check_mcap.py RUN.mcap [--expect-status complete|interrupted] [--json]
 
@@ -27,6 +28,15 @@ EXPECTED_TOPICS = {
     "/hull": "tracksim.Hull",
     "/ground": "tracksim.Ground",
     "/result": "tracksim.Result",
+}
+# Topics that are protobuf series when present (the track, the pad and the soil only with them).
+SERIES_TOPICS = {
+    "/stations": "tracksim.Stations",
+    "/hull": "tracksim.Hull",
+    "/ground": "tracksim.Ground",
+    "/track": "tracksim.Track",
+    "/pad": "tracksim.Pad",
+    "/soil/shoes": "tracksim.SoilShoes",
 }
 
 
@@ -50,6 +60,11 @@ def check_required(value, schema, where):
     elif kind == "number":
         if not isinstance(value, (int, float)) or isinstance(value, bool):
             raise ValueError(f"{where}: expected a number, got {value!r}")
+
+
+def plain(value):
+    """A decoded protobuf field as plain JSON: repeated fields as lists."""
+    return value if isinstance(value, (int, float, str)) else list(value)
 
 
 class JsonDecoderFactory(McapDecoderFactory):
@@ -97,6 +112,12 @@ def main():
         for channel in summary.channels.values():
             if channel.schema_id == 0 or channel.schema_id not in summary.schemas:
                 fail(f"channel {channel.topic} has no schema")
+            if channel.topic in SERIES_TOPICS:
+                schema = summary.schemas[channel.schema_id]
+                expected = (SERIES_TOPICS[channel.topic], "protobuf", "protobuf")
+                found = (schema.name, schema.encoding, channel.message_encoding)
+                if found != expected:
+                    fail(f"channel {channel.topic}: schema, encodings {found}, expected {expected}")
         try:
             for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
                 if message.log_time < last_time:
@@ -116,8 +137,6 @@ def main():
             fail(f"topic {topic}: schema {schemas[topic]}, expected {schema_name}")
     if args.expect_track and "/track" not in counts:
         fail(f"topic /track missing (topics: {sorted(counts)})")
-    if "/track" in counts and schemas["/track"] != "tracksim.Track":
-        fail(f"topic /track: schema {schemas['/track']}, expected tracksim.Track")
     for name in ["scene", "solver", "tracksim", "result"]:
         if name not in metadata:
             fail(f"metadata record `{name}` missing (records: {sorted(metadata)})")
@@ -144,7 +163,7 @@ def main():
     if args.expect_status and status != args.expect_status:
         fail(f"status {status}, expected {args.expect_status}")
 
-    loads = {s["label"]: s["load_n"] for s in last["/stations"]["stations"]}
+    loads = {s.label: s.load_n for s in last["/stations"].stations}
     findings = {
         "file": path,
         "messages": counts,
@@ -156,8 +175,8 @@ def main():
     if "/track" in last:
         track = last["/track"]
         findings["final_track"] = {
-            side: {k: track[side][k] for k in ("tension_n", "shoe_ground_force_n",
-                                               "tensioner_force_n")}
+            side: {k: plain(getattr(getattr(track, side), k))
+                   for k in ("tension_n", "shoe_ground_force_n", "tensioner_force_n")}
             for side in ("left", "right")
         }
     if args.json:

@@ -1,14 +1,13 @@
-//! The instrumented pad's series (`/pad`, JSON `tracksim.Pad`): one message per step with the
+//! The instrumented pad's series (`/pad`, protobuf `tracksim.Pad`): one message per step with the
 //! pad's platform-up and platform-down forces, its mean pressure, its link tension, the distance
 //! driven and the part of the loop it is in. Written only when the simulation has an instrumented
 //! pad (`[track.instrumented_pad]` with the track simulated). The pad's shoe is also drawn in a
 //! colour of its own in `/scene` ([`crate::geometry`]).
 
 use serde::{Deserialize, Serialize};
-use serde_json::{Value, json};
 use tracksim_sim::Simulation;
 
-use crate::messages::{Series, message_schema, number};
+use crate::messages::Series;
 
 /// Topic of the instrumented pad's series ([`PadMsg`]).
 pub const TOPIC_PAD: &str = "/pad";
@@ -17,70 +16,49 @@ pub const TOPIC_PAD: &str = "/pad";
 pub const PAD_COLOR_RGBA: [f64; 4] = [1.0, 0.45, 0.0, 1.0];
 
 /// The instrumented pad at one time, on [`TOPIC_PAD`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, PartialEq, Serialize, Deserialize, foxglove::Encode, prost::Message)]
 pub struct PadMsg {
     /// Simulated time, s.
+    #[prost(double, tag = "1")]
     pub time_s: f64,
     /// Distance driven since the drive-over started (0 while settling), m.
+    #[prost(double, tag = "2")]
     pub distance_m: f64,
     /// `left` or `right`.
+    #[prost(string, tag = "3")]
     pub side: String,
     /// Shoe number along the loop, 1-based.
+    #[prost(uint32, tag = "4")]
     pub shoe: u32,
     /// Wheel-on-pad force along the pad's normal (weighing platform up), N.
+    #[prost(double, tag = "5")]
     pub platform_up_n: f64,
     /// Ground-on-pad force (platform down), N.
+    #[prost(double, tag = "6")]
     pub platform_down_n: f64,
     /// Mean pad pressure on the ground (platform down over the pad area), Pa.
+    #[prost(double, tag = "7")]
     pub pressure_pa: f64,
     /// Axial force in the link between the shoe's two pins, N.
+    #[prost(double, tag = "8")]
     pub link_tension_n: f64,
     /// Part of the loop: `bottom`, `top`, `sprocket`, `idler`, `front`, `rear`.
+    #[prost(string, tag = "9")]
     pub run: String,
     /// Bodies on the platform (`wheel_L3`, `roller_L1`, `idler_L`), comma separated.
+    #[prost(string, tag = "10")]
     pub on_pad: String,
     /// Source of the platform-down reading (`rigid`).
+    #[prost(string, tag = "11")]
     pub ground_source: String,
     /// Pad centre in hull coordinates, x, m.
+    #[prost(double, tag = "12")]
     pub hull_x_m: f64,
 }
 
 impl Series for PadMsg {
     const TOPIC: &'static str = TOPIC_PAD;
     const SCHEMA_NAME: &'static str = "tracksim.Pad";
-    fn json_schema() -> Value {
-        message_schema(
-            Self::SCHEMA_NAME,
-            json!({
-                "time_s": number("simulated time, s"),
-                "distance_m": number("distance driven since the drive-over started, m"),
-                "side": {"type": "string", "enum": ["left", "right"]},
-                "shoe": {"type": "integer", "description": "shoe number along the loop, 1-based"},
-                "platform_up_n": number("wheel-on-pad force along the pad normal, N"),
-                "platform_down_n": number("ground-on-pad force, N"),
-                "pressure_pa": number("mean pad pressure on the ground, Pa"),
-                "link_tension_n": number("axial force of the link between the pad's pins, N"),
-                "run": {"type": "string", "enum": ["bottom", "top", "sprocket", "idler", "front", "rear"]},
-                "on_pad": {"type": "string", "description": "bodies on the platform, comma separated"},
-                "ground_source": {"type": "string"},
-                "hull_x_m": number("pad centre, hull x, m")
-            }),
-            &[
-                "time_s",
-                "distance_m",
-                "side",
-                "shoe",
-                "platform_up_n",
-                "platform_down_n",
-                "pressure_pa",
-                "link_tension_n",
-                "run",
-                "on_pad",
-                "ground_source",
-                "hull_x_m",
-            ],
-        )
-    }
 }
 
 impl PadMsg {

@@ -19,7 +19,8 @@ use crate::RecordError;
 use crate::atomic::AtomicFile;
 use crate::geometry;
 use crate::messages::{
-    GroundMsg, HullMsg, ResultMsg, Series, StationsMsg, TOPIC_SCENE, TOPIC_TF, TrackMsg,
+    self, GroundMsg, HullMsg, RESULT_SCHEMA_NAME, ResultMsg, Series, StationsMsg, TOPIC_RESULT,
+    TOPIC_SCENE, TOPIC_TF, TrackMsg,
 };
 use crate::pad::PadMsg;
 
@@ -111,39 +112,79 @@ impl RunStatus {
     }
 }
 
-/// A JSON channel with the JSON schema of its message type.
-struct JsonChannel<T: Series> {
+/// A protobuf channel of a series type, with its descriptor ([`messages::protobuf_schema`]).
+pub(crate) struct ProtoChannel<T: Series> {
     raw: Arc<RawChannel>,
     _t: PhantomData<fn(&T)>,
 }
 
-impl<T: Series> JsonChannel<T> {
-    fn new(ctx: &Arc<Context>, file: &Path) -> Result<JsonChannel<T>, RecordError> {
-        let schema = serde_json::to_vec(&T::json_schema()).map_err(|source| RecordError::Json {
-            file: file.to_path_buf(),
-            what: "a JSON schema",
-            source,
-        })?;
+impl<T: Series> ProtoChannel<T> {
+    pub(crate) fn new(ctx: &Arc<Context>, file: &Path) -> Result<ProtoChannel<T>, RecordError> {
         let raw = ctx
             .channel_builder(T::TOPIC)
-            .message_encoding("json")
-            .schema(foxglove::Schema::new(T::SCHEMA_NAME, "jsonschema", schema))
+            .message_encoding("protobuf")
+            .schema(messages::protobuf_schema::<T>())
             .build_raw()
             .map_err(|source| RecordError::Mcap {
                 file: file.to_path_buf(),
                 source,
             })?;
-        Ok(JsonChannel {
+        Ok(ProtoChannel {
             raw,
             _t: PhantomData,
         })
     }
 
-    fn log(&self, msg: &T, ns: u64, buf: &mut Vec<u8>, file: &Path) -> Result<(), RecordError> {
+    /// Encode `msg` into `buf` (a scratch buffer, reused) and log it at `ns`.
+    pub(crate) fn log(&self, msg: &T, ns: u64, buf: &mut Vec<u8>) {
+        buf.clear();
+        // Encoding into a growable Vec cannot run out of room.
+        foxglove::Encode::encode(msg, buf).expect("encoding into a Vec");
+        self.raw
+            .log_with_meta(buf, foxglove::PartialMetadata::with_log_time(ns));
+    }
+}
+
+/// The `/result` channel: JSON, with [`ResultMsg::json_schema`].
+struct ResultChannel {
+    raw: Arc<RawChannel>,
+}
+
+impl ResultChannel {
+    fn new(ctx: &Arc<Context>, file: &Path) -> Result<ResultChannel, RecordError> {
+        let schema =
+            serde_json::to_vec(&ResultMsg::json_schema()).map_err(|source| RecordError::Json {
+                file: file.to_path_buf(),
+                what: "a JSON schema",
+                source,
+            })?;
+        let raw = ctx
+            .channel_builder(TOPIC_RESULT)
+            .message_encoding("json")
+            .schema(foxglove::Schema::new(
+                RESULT_SCHEMA_NAME,
+                "jsonschema",
+                schema,
+            ))
+            .build_raw()
+            .map_err(|source| RecordError::Mcap {
+                file: file.to_path_buf(),
+                source,
+            })?;
+        Ok(ResultChannel { raw })
+    }
+
+    fn log(
+        &self,
+        msg: &ResultMsg,
+        ns: u64,
+        buf: &mut Vec<u8>,
+        file: &Path,
+    ) -> Result<(), RecordError> {
         buf.clear();
         serde_json::to_writer(&mut *buf, msg).map_err(|source| RecordError::Json {
             file: file.to_path_buf(),
-            what: T::SCHEMA_NAME,
+            what: RESULT_SCHEMA_NAME,
             source,
         })?;
         self.raw
@@ -239,14 +280,14 @@ struct Sink {
     writer: Option<McapWriterHandle<BufWriter<AtomicFile>>>,
     scene_channel: Channel<SceneUpdate>,
     tf_channel: Channel<FrameTransforms>,
-    stations: JsonChannel<StationsMsg>,
-    hull: JsonChannel<HullMsg>,
-    ground: JsonChannel<GroundMsg>,
-    track: Option<JsonChannel<TrackMsg>>,
+    stations: ProtoChannel<StationsMsg>,
+    hull: ProtoChannel<HullMsg>,
+    ground: ProtoChannel<GroundMsg>,
+    track: Option<ProtoChannel<TrackMsg>>,
     soil: Option<crate::soil::SoilChannels>,
     /// The instrumented pad's series ([`crate::pad`]), when the scene has one.
-    pad: Option<JsonChannel<PadMsg>>,
-    result: JsonChannel<ResultMsg>,
+    pad: Option<ProtoChannel<PadMsg>>,
+    result: ResultChannel,
     context: Arc<Context>,
     names: Vec<String>,
     parents: Vec<Option<usize>>,
@@ -288,7 +329,7 @@ impl Sink {
                 track,
             } => {
                 if track {
-                    self.track = Some(JsonChannel::new(&self.context, file)?);
+                    self.track = Some(ProtoChannel::new(&self.context, file)?);
                 }
                 self.scene_channel.log_with_time(&*scene, ns);
                 self.names = names;
@@ -302,21 +343,21 @@ impl Sink {
                 pad,
             } => {
                 let buf = &mut self.buf;
-                self.stations.log(&stations, ns, buf, file)?;
-                self.hull.log(&hull, ns, buf, file)?;
-                self.ground.log(&ground, ns, buf, file)?;
+                self.stations.log(&stations, ns, buf);
+                self.hull.log(&hull, ns, buf);
+                self.ground.log(&ground, ns, buf);
                 if let (Some(channel), Some(msg)) = (&self.pad, pad) {
-                    channel.log(&msg, ns, buf, file)?;
+                    channel.log(&msg, ns, buf);
                 }
             }
             Packet::Track { ns, msg } => {
                 if let Some(channel) = &self.track {
-                    channel.log(&msg, ns, &mut self.buf, file)?;
+                    channel.log(&msg, ns, &mut self.buf);
                 }
             }
             Packet::Soil(sample) => {
                 if let Some(channels) = &self.soil {
-                    channels.log(&sample);
+                    channels.log(&sample, &mut self.buf);
                 }
             }
             Packet::Frame { ns, poses } => {
@@ -537,7 +578,7 @@ impl Recorder {
 
     fn write_soil(&mut self, sim: &Simulation, ns: u64, force: bool) -> Result<(), RecordError> {
         let sample = match self.soil.as_mut() {
-            Some(sampler) => sampler.sample(sim, ns, force, &self.temp_path)?,
+            Some(sampler) => sampler.sample(sim, ns, force),
             None => None,
         };
         match sample {
@@ -804,13 +845,13 @@ fn open_sink(
         .map_err(mcap_err)?;
     let scene_channel = context.channel_builder(TOPIC_SCENE).build::<SceneUpdate>();
     let tf_channel = context.channel_builder(TOPIC_TF).build::<FrameTransforms>();
-    let stations = JsonChannel::new(&context, temp_path)?;
-    let hull = JsonChannel::new(&context, temp_path)?;
-    let ground = JsonChannel::new(&context, temp_path)?;
-    let result = JsonChannel::new(&context, temp_path)?;
+    let stations = ProtoChannel::new(&context, temp_path)?;
+    let hull = ProtoChannel::new(&context, temp_path)?;
+    let ground = ProtoChannel::new(&context, temp_path)?;
+    let result = ResultChannel::new(&context, temp_path)?;
     let soil = crate::soil::SoilChannels::new(&context, scene, temp_path)?;
     let pad = if crate::pad::has_pad(scene) {
-        Some(JsonChannel::new(&context, temp_path)?)
+        Some(ProtoChannel::new(&context, temp_path)?)
     } else {
         None
     };

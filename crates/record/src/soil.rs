@@ -3,7 +3,7 @@
 //! | topic | encoding / schema | content |
 //! |---|---|---|
 //! | `/soil/grid` | protobuf `foxglove.Grid` | one message per patch (frame `world`, origin at the patch's minimum corner on the undisturbed surface): `sinkage_m`, `rut_m` and `pressure_pa` as FLOAT32 per node, x fastest |
-//! | `/soil/shoes` | JSON, `tracksim.SoilShoes` | per shoe (per bare wheel) and side: mean sinkage, pad pressure, peak pressure |
+//! | `/soil/shoes` | protobuf `tracksim.SoilShoes` | per shoe (per bare wheel) and side: mean sinkage, pad pressure, peak pressure |
 //!
 //! Both are written with the 3D frames, at most [`SOIL_RATE_HZ`] (and at the last frame of a run).
 
@@ -13,12 +13,14 @@ use std::sync::Arc;
 use foxglove::messages::{
     Grid, PackedElementField, Pose, Quaternion, Vector2, Vector3, packed_element_field::NumericType,
 };
-use foxglove::{Channel, Context, RawChannel};
-use serde::Serialize;
+use foxglove::{Channel, Context};
+use serde::{Deserialize, Serialize};
 use tracksim_sim::Simulation;
 
 use crate::RecordError;
 use crate::geometry::{WORLD_FRAME, timestamp};
+use crate::messages::Series;
+use crate::recorder::ProtoChannel;
 
 /// Topic of the sinkage map.
 pub const TOPIC_SOIL_GRID: &str = "/soil/grid";
@@ -27,50 +29,55 @@ pub const TOPIC_SOIL_SHOES: &str = "/soil/shoes";
 /// Largest rate of the soil messages, Hz (a 13 600-node map is about 160 kB before compression).
 pub const SOIL_RATE_HZ: f64 = 10.0;
 
-/// Per side, per shoe (per bare wheel) soil values at one time.
-#[derive(Serialize)]
-struct SoilShoesMsg<'a> {
-    time_s: f64,
-    per: &'static str,
-    soil: &'a str,
-    max_sinkage_m: f64,
-    normal_force_n: f64,
-    left: SideMsg<'a>,
-    right: SideMsg<'a>,
+/// Per side, per shoe (per bare wheel) soil values at one time, on [`TOPIC_SOIL_SHOES`].
+#[derive(Clone, PartialEq, Serialize, Deserialize, foxglove::Encode, prost::Message)]
+pub struct SoilShoesMsg {
+    /// Simulated time, s.
+    #[prost(double, tag = "1")]
+    pub time_s: f64,
+    /// `shoe` (a track) or `wheel` (bare road wheels): what one element of the lists is.
+    #[prost(string, tag = "2")]
+    pub per: String,
+    /// The soil's name.
+    #[prost(string, tag = "3")]
+    pub soil: String,
+    /// Deepest sinkage, m.
+    #[prost(double, tag = "4")]
+    pub max_sinkage_m: f64,
+    /// Sum of the soil's normal forces, N.
+    #[prost(double, tag = "5")]
+    pub normal_force_n: f64,
+    /// Left side.
+    #[prost(message, required, tag = "6")]
+    pub left: SoilSideSample,
+    /// Right side.
+    #[prost(message, required, tag = "7")]
+    pub right: SoilSideSample,
 }
 
-#[derive(Serialize)]
-struct SideMsg<'a> {
-    sinkage_m: &'a [f64],
-    pressure_pa: &'a [f64],
-    peak_pressure_pa: &'a [f64],
+/// One side's per-shoe (per-wheel) soil values.
+#[derive(Clone, PartialEq, Serialize, Deserialize, foxglove::Encode, prost::Message)]
+pub struct SoilSideSample {
+    /// Mean sinkage of each shoe, m.
+    #[prost(double, repeated, tag = "1")]
+    pub sinkage_m: Vec<f64>,
+    /// Mean pressure of each shoe on the soil, Pa.
+    #[prost(double, repeated, tag = "2")]
+    pub pressure_pa: Vec<f64>,
+    /// Peak pressure under each shoe, Pa.
+    #[prost(double, repeated, tag = "3")]
+    pub peak_pressure_pa: Vec<f64>,
 }
 
-fn shoes_schema() -> serde_json::Value {
-    let list = serde_json::json!({"type": "array", "items": {"type": "number"}});
-    let side = serde_json::json!({
-        "type": "object",
-        "properties": {"sinkage_m": list, "pressure_pa": list, "peak_pressure_pa": list}
-    });
-    serde_json::json!({
-        "title": "tracksim.SoilShoes",
-        "type": "object",
-        "properties": {
-            "time_s": {"type": "number"},
-            "per": {"type": "string", "description": "shoe (track) or wheel (bare road wheels)"},
-            "soil": {"type": "string"},
-            "max_sinkage_m": {"type": "number"},
-            "normal_force_n": {"type": "number"},
-            "left": side,
-            "right": side
-        }
-    })
+impl Series for SoilShoesMsg {
+    const TOPIC: &'static str = TOPIC_SOIL_SHOES;
+    const SCHEMA_NAME: &'static str = "tracksim.SoilShoes";
 }
 
 /// The soil channels of one recording.
 pub(crate) struct SoilChannels {
     grid: Channel<Grid>,
-    shoes: Arc<RawChannel>,
+    shoes: ProtoChannel<SoilShoesMsg>,
 }
 
 impl SoilChannels {
@@ -83,24 +90,7 @@ impl SoilChannels {
         if scene.terrain.soil_patches.is_empty() {
             return Ok(None);
         }
-        let schema = serde_json::to_vec(&shoes_schema()).map_err(|source| RecordError::Json {
-            file: file.to_path_buf(),
-            what: "a JSON schema",
-            source,
-        })?;
-        let shoes = ctx
-            .channel_builder(TOPIC_SOIL_SHOES)
-            .message_encoding("json")
-            .schema(foxglove::Schema::new(
-                "tracksim.SoilShoes",
-                "jsonschema",
-                schema,
-            ))
-            .build_raw()
-            .map_err(|source| RecordError::Mcap {
-                file: file.to_path_buf(),
-                source,
-            })?;
+        let shoes = ProtoChannel::new(ctx, file)?;
         Ok(Some(SoilChannels {
             grid: ctx.channel_builder(TOPIC_SOIL_GRID).build::<Grid>(),
             shoes,
@@ -108,14 +98,11 @@ impl SoilChannels {
     }
 
     /// Log a sample (on the recorder's writer thread).
-    pub(crate) fn log(&self, sample: &SoilSample) {
+    pub(crate) fn log(&self, sample: &SoilSample, buf: &mut Vec<u8>) {
         for grid in &sample.grids {
             self.grid.log_with_time(grid, sample.ns);
         }
-        self.shoes.log_with_meta(
-            &sample.shoes_json,
-            foxglove::PartialMetadata::with_log_time(sample.ns),
-        );
+        self.shoes.log(&sample.shoes, sample.ns, buf);
     }
 }
 
@@ -123,7 +110,7 @@ impl SoilChannels {
 pub(crate) struct SoilSample {
     ns: u64,
     grids: Vec<Grid>,
-    shoes_json: Vec<u8>,
+    shoes: SoilShoesMsg,
 }
 
 /// Samples the soil at most at [`SOIL_RATE_HZ`] (on the stepping thread).
@@ -142,25 +129,19 @@ impl SoilSampler {
     }
 
     /// The soil state at `ns` if [`SOIL_RATE_HZ`] allows (always when `force`, once per time).
-    pub(crate) fn sample(
-        &mut self,
-        sim: &Simulation,
-        ns: u64,
-        force: bool,
-        file: &Path,
-    ) -> Result<Option<SoilSample>, RecordError> {
+    pub(crate) fn sample(&mut self, sim: &Simulation, ns: u64, force: bool) -> Option<SoilSample> {
         if let Some(last) = self.last_ns
             && !force
             && ns < last + self.period_ns
         {
-            return Ok(None);
+            return None;
         }
         if self.last_ns == Some(ns) {
-            return Ok(None);
+            return None;
         }
         self.last_ns = Some(ns);
         let (Some(soil), Some(report)) = (sim.soil(), sim.soil_report()) else {
-            return Ok(None);
+            return None;
         };
         let mut grids = Vec::new();
         for g in soil.grids() {
@@ -210,32 +191,28 @@ impl SoilSampler {
             };
             grids.push(msg);
         }
-        let msg = SoilShoesMsg {
+        let side = |sinkage: &[f64], pressure: &[f64], peak: &[f64]| SoilSideSample {
+            sinkage_m: sinkage.to_vec(),
+            pressure_pa: pressure.to_vec(),
+            peak_pressure_pa: peak.to_vec(),
+        };
+        let shoes = SoilShoesMsg {
             time_s: sim.time_s(),
-            per: report.per,
-            soil: &report.name,
+            per: report.per.to_string(),
+            soil: report.name.clone(),
             max_sinkage_m: report.max_sinkage_m,
             normal_force_n: report.normal_force_n,
-            left: SideMsg {
-                sinkage_m: &report.shoe_sinkage_m.left,
-                pressure_pa: &report.shoe_pressure_pa.left,
-                peak_pressure_pa: &report.shoe_peak_pressure_pa.left,
-            },
-            right: SideMsg {
-                sinkage_m: &report.shoe_sinkage_m.right,
-                pressure_pa: &report.shoe_pressure_pa.right,
-                peak_pressure_pa: &report.shoe_peak_pressure_pa.right,
-            },
+            left: side(
+                &report.shoe_sinkage_m.left,
+                &report.shoe_pressure_pa.left,
+                &report.shoe_peak_pressure_pa.left,
+            ),
+            right: side(
+                &report.shoe_sinkage_m.right,
+                &report.shoe_pressure_pa.right,
+                &report.shoe_peak_pressure_pa.right,
+            ),
         };
-        let shoes_json = serde_json::to_vec(&msg).map_err(|source| RecordError::Json {
-            file: file.to_path_buf(),
-            what: "tracksim.SoilShoes",
-            source,
-        })?;
-        Ok(Some(SoilSample {
-            ns,
-            grids,
-            shoes_json,
-        }))
+        Some(SoilSample { ns, grids, shoes })
     }
 }

@@ -6,11 +6,23 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use foxglove::Decode;
 use foxglove::messages::{FrameTransforms, SceneUpdate};
-use tracksim_record::messages::{GroundMsg, HullMsg, ResultMsg, StationsMsg};
+use tracksim_record::messages::{GroundMsg, HullMsg, ResultMsg, Series, StationsMsg};
 use tracksim_record::{RecordError, Recorder, RecorderOptions};
 use tracksim_sim::{SimOptions, Simulation};
 
 const TOPICS: [&str; 6] = ["/scene", "/tf", "/stations", "/hull", "/ground", "/result"];
+
+/// A series message, decoded with its `prost` mirror, from a channel with its protobuf schema.
+fn series<T: Series>(msg: &mcap::Message) -> T {
+    let schema = msg.channel.schema.as_ref().unwrap();
+    assert_eq!(
+        (schema.name.as_str(), schema.encoding.as_str()),
+        (T::SCHEMA_NAME, "protobuf"),
+        "{}",
+        msg.channel.topic
+    );
+    prost::Message::decode(&msg.data[..]).unwrap()
+}
 
 fn metadata(bytes: &[u8]) -> BTreeMap<String, BTreeMap<String, String>> {
     let summary = mcap::Summary::read(bytes)
@@ -82,14 +94,12 @@ fn settled_recording_reads_back() {
         *count.entry(ch.topic.clone()).or_default() += 1;
         match ch.topic.as_str() {
             "/stations" => {
-                let m: StationsMsg = serde_json::from_slice(&msg.data).unwrap();
+                let m: StationsMsg = series(&msg);
                 assert_eq!(msg.log_time, (m.time_s * 1e9).round() as u64);
                 last_stations = Some(m);
             }
-            "/hull" => last_hull = Some(serde_json::from_slice::<HullMsg>(&msg.data).unwrap()),
-            "/ground" => {
-                last_ground = Some(serde_json::from_slice::<GroundMsg>(&msg.data).unwrap())
-            }
+            "/hull" => last_hull = Some(series::<HullMsg>(&msg)),
+            "/ground" => last_ground = Some(series::<GroundMsg>(&msg)),
             "/result" => result = Some(serde_json::from_slice::<ResultMsg>(&msg.data).unwrap()),
             "/scene" => {
                 assert_eq!(schema.name, "foxglove.SceneUpdate");

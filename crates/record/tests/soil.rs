@@ -5,7 +5,7 @@ mod common;
 
 use foxglove::Decode;
 use foxglove::messages::Grid;
-use tracksim_record::soil::{SOIL_RATE_HZ, TOPIC_SOIL_GRID, TOPIC_SOIL_SHOES};
+use tracksim_record::soil::{SOIL_RATE_HZ, SoilShoesMsg, TOPIC_SOIL_GRID, TOPIC_SOIL_SHOES};
 use tracksim_record::{Recorder, RecorderOptions};
 use tracksim_scene::SoilPatch;
 use tracksim_scene::soil::named_soil;
@@ -44,7 +44,11 @@ fn soil_recording_has_the_sinkage_map_and_per_wheel_pressure() {
             assert_eq!(schema.name, "foxglove.Grid");
             grids.push(Grid::decode(&msg.data[..]).unwrap());
         } else if msg.channel.topic == TOPIC_SOIL_SHOES {
-            shoes.push(serde_json::from_slice::<serde_json::Value>(&msg.data).unwrap());
+            assert_eq!(
+                msg.channel.schema.as_ref().unwrap().name,
+                "tracksim.SoilShoes"
+            );
+            shoes.push(<SoilShoesMsg as prost::Message>::decode(&msg.data[..]).unwrap());
         }
     }
     // 1 s at 10 Hz: t = 0, 0.1, …, 1.0.
@@ -68,7 +72,7 @@ fn soil_recording_has_the_sinkage_map_and_per_wheel_pressure() {
         report.max_sinkage_m
     );
     let last = shoes.last().unwrap();
-    assert_eq!(last["per"], "wheel");
-    assert_eq!(last["left"]["sinkage_m"].as_array().unwrap().len(), 7);
-    assert!(last["left"]["pressure_pa"][0].as_f64().unwrap() > 0.0);
+    assert_eq!(last.per, "wheel");
+    assert_eq!(last.left.sinkage_m.len(), 7);
+    assert!(last.left.pressure_pa[0] > 0.0);
 }

@@ -3,9 +3,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde::de::DeserializeOwned;
 use tracksim_record::messages::{
-    GroundMsg, HullMsg, ResultMsg, StationsMsg, TOPIC_GROUND, TOPIC_HULL, TOPIC_RESULT,
+    GroundMsg, HullMsg, ResultMsg, Series, StationsMsg, TOPIC_GROUND, TOPIC_HULL, TOPIC_RESULT,
     TOPIC_STATIONS,
 };
 
@@ -64,11 +63,18 @@ impl Recording {
             let topic = msg.channel.topic.as_str();
             *rec.message_counts.entry(topic.to_string()).or_default() += 1;
             match topic {
-                TOPIC_STATIONS => rec.stations.push(decode(&path, topic, &msg.data)?),
-                TOPIC_HULL => rec.hull.push(decode(&path, topic, &msg.data)?),
-                TOPIC_GROUND => rec.ground.push(decode(&path, topic, &msg.data)?),
-                tracksim_record::pad::TOPIC_PAD => rec.pad.push(decode(&path, topic, &msg.data)?),
-                TOPIC_RESULT => rec.result = Some(decode(&path, topic, &msg.data)?),
+                TOPIC_STATIONS => rec.stations.push(decode(&path, &msg)?),
+                TOPIC_HULL => rec.hull.push(decode(&path, &msg)?),
+                TOPIC_GROUND => rec.ground.push(decode(&path, &msg)?),
+                tracksim_record::pad::TOPIC_PAD => rec.pad.push(decode(&path, &msg)?),
+                TOPIC_RESULT => {
+                    rec.result = Some(serde_json::from_slice(&msg.data).map_err(|e| {
+                        ReportError::Content {
+                            file: path.clone(),
+                            message: format!("a {topic} message does not decode: {e}"),
+                        }
+                    })?)
+                }
                 _ => {}
             }
         }
@@ -108,9 +114,28 @@ impl Recording {
     }
 }
 
-fn decode<T: DeserializeOwned>(path: &Path, topic: &str, data: &[u8]) -> Result<T, ReportError> {
-    serde_json::from_slice(data).map_err(|e| ReportError::Content {
+/// A series message, decoded with the `prost` mirror of its type; the channel must carry the
+/// type's protobuf schema (a recording of an older tracksim, with JSON series, is refused by
+/// name).
+fn decode<T: Series>(path: &Path, msg: &mcap::Message) -> Result<T, ReportError> {
+    let content = |message: String| ReportError::Content {
         file: path.to_path_buf(),
-        message: format!("a {topic} message does not decode: {e}"),
-    })
+        message,
+    };
+    let topic = &msg.channel.topic;
+    let schema = msg
+        .channel
+        .schema
+        .as_ref()
+        .map(|s| (s.name.as_str(), s.encoding.as_str()));
+    if schema != Some((T::SCHEMA_NAME, "protobuf")) || msg.channel.message_encoding != "protobuf" {
+        return Err(content(format!(
+            "{topic} is not a protobuf {} channel (schema {schema:?}, encoding {}): a recording \
+             of an older tracksim?",
+            T::SCHEMA_NAME,
+            msg.channel.message_encoding
+        )));
+    }
+    T::decode(msg.data.as_ref())
+        .map_err(|e| content(format!("a {topic} message does not decode: {e}")))
 }
