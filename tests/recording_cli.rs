@@ -33,6 +33,25 @@ fn python_check_with(file: &Path, options: &[&str]) -> String {
     text
 }
 
+/// Rerun's importer on `file` (tests/python/check_rerun.py through run.sh): its findings.
+fn rerun_check(file: &Path) -> serde_json::Value {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/run.sh");
+    let out = Command::new("bash")
+        .arg(script)
+        .arg("--rerun")
+        .arg(file)
+        .arg("--json")
+        .output()
+        .expect("bash runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "rerun check: {stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("{e}: {stdout}"))
+}
+
 #[test]
 fn a_recorded_run_opens_in_the_python_reader_and_reports() {
     let dir = tempfile::tempdir().unwrap();
@@ -154,7 +173,9 @@ fn ctrl_c_leaves_a_readable_recording_of_what_was_simulated() {
 
 /// The paper vehicle settled on its tracks, recorded: the Python reader decodes the `/track`
 /// series from the file's schema, and its last message is the settle JSON's track (the same
-/// state: the CLI records the settled state before it writes the report).
+/// state: the CLI records the settled state before it writes the report). Rerun's importer
+/// converts it: every numeric series field a Scalars column, the loads the settle JSON's, every
+/// body's transform and point cloud.
 #[test]
 fn a_tracked_recording_carries_the_track_series() {
     let dir = tempfile::tempdir().unwrap();
@@ -198,4 +219,36 @@ fn a_tracked_recording_carries_the_track_series() {
         );
         assert!((x - y).abs() <= 1e-9 * y.abs(), "{side}: {x} vs {y}");
     }
+
+    let rerun = rerun_check(&mcap);
+    let series = &rerun["series"];
+    for (topic, field) in [
+        ("/stations", ".stations[].load_n"),
+        ("/stations", ".stations[].beta_deg"),
+        ("/hull", ".pitch_deg"),
+        ("/ground", ".ground_reaction_n"),
+        ("/track", ".left.tension_n[]"),
+        ("/track", ".right.tensioner_force_n"),
+    ] {
+        let fields = series[topic]["scalar_fields"].as_array().unwrap();
+        assert!(
+            fields.iter().any(|f| f == field),
+            "{topic} {field}: {fields:?}"
+        );
+    }
+    // Rerun reads the settled loads back exactly (f64 all the way).
+    let loads = series["/stations"]["last"][".stations[].load_n"]
+        .as_array()
+        .unwrap();
+    let settled = report["stations"].as_array().unwrap();
+    assert_eq!(loads.len(), settled.len());
+    for (x, s) in loads.iter().zip(settled) {
+        let (x, y) = (x.as_f64().unwrap(), s["load_n"].as_f64().unwrap());
+        assert!((x - y).abs() <= 1e-9 * y.abs(), "Rerun {x} vs settle {y}");
+    }
+    // Every body has its transform and its points; the ground plate is the extra entity.
+    let bodies = report["bodies"].as_u64().unwrap();
+    assert_eq!(rerun["transform_frames"].as_u64().unwrap(), bodies);
+    assert_eq!(rerun["bodies"].as_u64().unwrap(), bodies + 1);
+    assert!(rerun["body_points"].as_u64().unwrap() > 20 * bodies);
 }

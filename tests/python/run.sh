@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Independent-reader check of a tracksim MCAP recording with the Python `mcap` and
-# `mcap-protobuf-support` packages (pinned in requirements.txt).
+# Independent-reader checks of a tracksim MCAP recording (packages pinned in requirements.txt):
+# the Python `mcap` and `mcap-protobuf-support` readers (check_mcap.py), or with --rerun first,
+# Rerun's MCAP importer and .rrd reader (check_rerun.py).
 #
 #   tests/python/run.sh RUN.mcap [check_mcap.py options, e.g. --expect-status interrupted]
+#   tests/python/run.sh --rerun RUN.mcap [check_rerun.py options, e.g. --rrd OUT.rrd]
 #
 # Creates (once) a virtual environment under target/py-venv from the package index and reuses it
 # while requirements.txt is unchanged. Needs python3 with the venv module.
@@ -12,8 +14,13 @@ root="$(cd "$here/../.." && pwd)"
 venv="${TRACKSIM_PY_VENV:-$root/target/py-venv}"
 req="$here/requirements.txt"
 
+check="$here/check_mcap.py"
+if [ "${1:-}" = "--rerun" ]; then
+    check="$here/check_rerun.py"
+    shift
+fi
 if [ $# -lt 1 ]; then
-    echo "usage: $0 RUN.mcap [--expect-status complete|interrupted] [--json]" >&2
+    echo "usage: $0 [--rerun] RUN.mcap [--expect-status complete|interrupted] [--json]" >&2
     exit 2
 fi
 if ! command -v python3 >/dev/null; then
@@ -34,4 +41,4 @@ if [ ! -x "$venv/bin/python" ] || ! cmp -s "$req" "$stamp"; then
     cp "$req" "$stamp"
 fi
 flock -u 9
-exec "$venv/bin/python" "$here/check_mcap.py" "$@"
+exec "$venv/bin/python" "$check" "$@"

@@ -7,6 +7,7 @@
 //! | topic | encoding / schema | when |
 //! |---|---|---|
 //! | `/scene` | protobuf `foxglove.SceneUpdate` | once, at the first record: one entity per body, `frame_locked`, in the frame named after the body; a ground plate in `world` |
+//! | `/bodies/<id>` | protobuf `foxglove.PointCloud` | once, at the first record: each `/scene` entity's outline as points in its frame, for Rerun ([`points`]) |
 //! | `/tf` | protobuf `foxglove.FrameTransforms` | at [`RecorderOptions::rate_hz`]: `world` → `hull` → `arm_L1` → `wheel_L1`, … |
 //! | `/stations` | protobuf `tracksim.Stations` | every step: per station `load_n`, `beta_deg`, `spring_torque_nm`, … |
 //! | `/hull` | protobuf `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
@@ -31,6 +32,7 @@ mod error;
 pub mod geometry;
 pub mod messages;
 pub mod pad;
+pub mod points;
 mod recorder;
 pub mod soil;
 

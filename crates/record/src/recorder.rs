@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
-use foxglove::messages::{FrameTransforms, SceneUpdate};
+use foxglove::messages::{FrameTransforms, PointCloud, SceneUpdate};
 use foxglove::{Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, RawChannel};
 use nalgebra::Isometry3;
 use serde::Serialize;
@@ -280,6 +280,8 @@ struct Sink {
     writer: Option<McapWriterHandle<BufWriter<AtomicFile>>>,
     scene_channel: Channel<SceneUpdate>,
     tf_channel: Channel<FrameTransforms>,
+    /// One point cloud per body ([`crate::points`]), made at the start.
+    bodies: Vec<Channel<PointCloud>>,
     stations: ProtoChannel<StationsMsg>,
     hull: ProtoChannel<HullMsg>,
     ground: ProtoChannel<GroundMsg>,
@@ -332,6 +334,14 @@ impl Sink {
                     self.track = Some(ProtoChannel::new(&self.context, file)?);
                 }
                 self.scene_channel.log_with_time(&*scene, ns);
+                for (id, cloud) in crate::points::body_point_clouds(&scene) {
+                    let channel = self
+                        .context
+                        .channel_builder(crate::points::topic(&id))
+                        .build::<PointCloud>();
+                    channel.log_with_time(&cloud, ns);
+                    self.bodies.push(channel);
+                }
                 self.names = names;
                 self.parents = parents;
             }
@@ -898,6 +908,7 @@ fn open_sink(
         writer: Some(writer),
         scene_channel,
         tf_channel,
+        bodies: Vec::new(),
         stations,
         hull,
         ground,

@@ -5,8 +5,9 @@ mod common;
 use std::collections::{BTreeMap, BTreeSet};
 
 use foxglove::Decode;
-use foxglove::messages::{FrameTransforms, SceneUpdate};
+use foxglove::messages::{FrameTransforms, PointCloud, SceneUpdate};
 use tracksim_record::messages::{GroundMsg, HullMsg, ResultMsg, Series, StationsMsg};
+use tracksim_record::points::TOPIC_BODIES_PREFIX;
 use tracksim_record::{RecordError, Recorder, RecorderOptions};
 use tracksim_sim::{SimOptions, Simulation};
 
@@ -68,6 +69,7 @@ fn settled_recording_reads_back() {
     let mut result = None;
     let mut scene_update = None;
     let mut last_tf = None;
+    let mut bodies = BTreeSet::new();
     for msg in mcap::MessageStream::new(&bytes).unwrap() {
         let msg = msg.unwrap();
         let ch = &msg.channel;
@@ -109,10 +111,24 @@ fn settled_recording_reads_back() {
                 assert_eq!(schema.name, "foxglove.FrameTransforms");
                 last_tf = Some(FrameTransforms::decode(&msg.data[..]).unwrap());
             }
+            t if t.starts_with(TOPIC_BODIES_PREFIX) => {
+                assert_eq!(schema.name, "foxglove.PointCloud");
+                let cloud = PointCloud::decode(&msg.data[..]).unwrap();
+                let id = &t[TOPIC_BODIES_PREFIX.len()..];
+                let frame = if id == "ground" { "world" } else { id };
+                assert_eq!(cloud.frame_id, frame, "{t}");
+                assert!(!cloud.data.is_empty(), "{t}: no points");
+                bodies.insert(t.to_string());
+            }
             t => panic!("unexpected topic {t}"),
         }
     }
+    topics.retain(|t| !t.starts_with(TOPIC_BODIES_PREFIX));
     assert_eq!(topics, TOPICS.iter().map(|t| t.to_string()).collect());
+    // One point cloud per `/scene` entity (the bodies and the ground), once.
+    let entities = scene_update.as_ref().unwrap().entities.len();
+    assert_eq!(bodies.len(), entities);
+    assert!(bodies.iter().all(|t| count[t] == 1));
     // Series at every step (plus the start), 3D at 50 Hz, geometry and result once.
     // The settle's steps and the verification's after them.
     let steps = (report.steps + report.verification.as_ref().map_or(0, |v| v.steps)) as usize;
@@ -237,7 +253,7 @@ fn interrupted_recording_is_readable_and_says_so() {
     let mut result = None;
     for msg in mcap::MessageStream::new(&bytes).unwrap() {
         let msg = msg.unwrap();
-        n += 1;
+        n += usize::from(!msg.channel.topic.starts_with(TOPIC_BODIES_PREFIX));
         if msg.channel.topic == "/result" {
             result = Some(serde_json::from_slice::<ResultMsg>(&msg.data).unwrap());
         }
