@@ -197,6 +197,14 @@ fn a_tracked_recording_carries_the_track_series() {
     );
     let findings: serde_json::Value =
         serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"));
+    // A run on its track: 3D frames at 5 Hz, the track series at 10 Hz, the series at 120 Hz
+    // (every second 1/240 s step); each also once more at the end, the settled state.
+    let end_s = findings["end_time_s"].as_f64().unwrap();
+    let messages = &findings["messages"];
+    for (topic, hz) in [("/tf", 5.0), ("/track", 10.0), ("/stations", 120.0)] {
+        let n = messages[topic].as_f64().unwrap();
+        assert!((n - end_s * hz).abs() <= 2.0, "{topic}: {n} in {end_s} s");
+    }
     let recorded = &findings["final_track"];
     let settled = &report["track"];
     for side in ["left", "right"] {

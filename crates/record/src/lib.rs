@@ -39,5 +39,6 @@ pub mod soil;
 pub use error::RecordError;
 pub use recorder::{
     METADATA_RESULT, METADATA_SCENE, METADATA_SOLVER, METADATA_TRACKSIM, Recorder, RecorderOptions,
-    RunStatus, TRACKSIM_VERSION,
+    RunStatus, TRACK_SERIES_RATE_HZ, TRACKED_FRAME_RATE_HZ, TRACKED_SERIES_RATE_HZ,
+    TRACKSIM_VERSION,
 };

@@ -45,8 +45,18 @@ pub struct RecorderOptions {
     /// Rate of the plot series (`/stations`, `/hull`, `/ground`), Hz; `None`: every `record` call
     /// (every physics step), small enough not to decimate (sizes: docs/recording.md, *Measured*).
     pub series_rate_hz: Option<f64>,
+    /// Rate of 3D frames of a run on its track, Hz (at most `rate_hz`): such a frame has every
+    /// shoe's and connector's pose (371 bodies for the hybrid vehicle, 36 kB a frame), 85 % of a
+    /// 10 m drive-over's bytes at 50 Hz; [`TRACKED_FRAME_RATE_HZ`] by default
+    /// (docs/recording.md, *Rates*).
+    pub tracked_rate_hz: f64,
+    /// Rate of the plot series (`/stations`, `/hull`, `/ground`) of a run on its track, Hz (at
+    /// most `series_rate_hz`): [`TRACKED_SERIES_RATE_HZ`] by default, every second step of the
+    /// tracked scenes' 1/240 s. The instrumented pad (`/pad`) is written at every step whatever
+    /// the rates.
+    pub tracked_series_rate_hz: Option<f64>,
     /// Rate of the track series (`/track`), Hz: per side every pin's tension and every shoe's
-    /// ground force, 50 times the stations' data, so at the 3D rate by default.
+    /// ground force, 6 kB a message; [`TRACK_SERIES_RATE_HZ`] by default.
     pub track_rate_hz: f64,
     /// zstd chunk size, bytes (MCAP's default: 768 KiB).
     pub chunk_size_bytes: u64,
@@ -56,12 +66,22 @@ pub struct RecorderOptions {
     pub zstd_level: u32,
 }
 
+/// Default rate of the 3D frames of a run on its track, Hz ([`RecorderOptions::tracked_rate_hz`]).
+pub const TRACKED_FRAME_RATE_HZ: f64 = 5.0;
+/// Default rate of the plot series of a run on its track, Hz
+/// ([`RecorderOptions::tracked_series_rate_hz`]).
+pub const TRACKED_SERIES_RATE_HZ: f64 = 120.0;
+/// Default rate of the track series, Hz ([`RecorderOptions::track_rate_hz`]).
+pub const TRACK_SERIES_RATE_HZ: f64 = 10.0;
+
 impl Default for RecorderOptions {
     fn default() -> Self {
         RecorderOptions {
             rate_hz: 50.0,
             series_rate_hz: None,
-            track_rate_hz: 50.0,
+            tracked_rate_hz: TRACKED_FRAME_RATE_HZ,
+            tracked_series_rate_hz: Some(TRACKED_SERIES_RATE_HZ),
+            track_rate_hz: TRACK_SERIES_RATE_HZ,
             chunk_size_bytes: 768 * 1024,
             zstd_level: 1,
         }
@@ -69,12 +89,34 @@ impl Default for RecorderOptions {
 }
 
 impl RecorderOptions {
-    /// The scene's `outputs.record_rate_hz` for 3D and the track, the series at every step.
+    /// The scene's `outputs.record_rate_hz` for 3D; with the track, 3D and the track series at
+    /// most at their defaults ([`TRACKED_FRAME_RATE_HZ`], [`TRACK_SERIES_RATE_HZ`]); the series
+    /// (and the instrumented pad) at every step.
     pub fn from_scene(scene: &Scene) -> RecorderOptions {
+        let r = scene.outputs.record_rate_hz;
         RecorderOptions {
-            rate_hz: scene.outputs.record_rate_hz,
-            track_rate_hz: scene.outputs.record_rate_hz,
+            rate_hz: r,
+            tracked_rate_hz: r.min(TRACKED_FRAME_RATE_HZ),
+            track_rate_hz: r.min(TRACK_SERIES_RATE_HZ),
             ..RecorderOptions::default()
+        }
+    }
+
+    /// The rate of the plot series of a run, with or without its track (`None`: every step).
+    pub fn series_rate(&self, track: bool) -> Option<f64> {
+        match (self.series_rate_hz, self.tracked_series_rate_hz) {
+            (Some(a), Some(b)) if track => Some(a.min(b)),
+            (None, b) if track => b,
+            (a, _) => a,
+        }
+    }
+
+    /// The rate of the 3D frames of a run, with or without its track.
+    pub fn frame_rate_hz(&self, track: bool) -> f64 {
+        if track {
+            self.rate_hz.min(self.tracked_rate_hz)
+        } else {
+            self.rate_hz
         }
     }
 }
@@ -247,9 +289,9 @@ enum Packet {
     /// The plot series at one time.
     Series {
         ns: u64,
-        stations: StationsMsg,
-        hull: HullMsg,
-        ground: GroundMsg,
+        /// The stations, hull and ground, when due at the series rate.
+        main: Option<Box<(StationsMsg, HullMsg, GroundMsg)>>,
+        /// The instrumented pad, at every step.
         pad: Option<Box<PadMsg>>,
     },
     /// The track series at one time.
@@ -345,17 +387,14 @@ impl Sink {
                 self.names = names;
                 self.parents = parents;
             }
-            Packet::Series {
-                ns,
-                stations,
-                hull,
-                ground,
-                pad,
-            } => {
+            Packet::Series { ns, main, pad } => {
                 let buf = &mut self.buf;
-                self.stations.log(&stations, ns, buf);
-                self.hull.log(&hull, ns, buf);
-                self.ground.log(&ground, ns, buf);
+                if let Some(m) = main {
+                    let (stations, hull, ground) = *m;
+                    self.stations.log(&stations, ns, buf);
+                    self.hull.log(&hull, ns, buf);
+                    self.ground.log(&ground, ns, buf);
+                }
                 if let (Some(channel), Some(msg)) = (&self.pad, pad) {
                     channel.log(&msg, ns, buf);
                 }
@@ -465,9 +504,13 @@ pub struct Recorder {
     track_samples: Sampler,
     soil: Option<crate::soil::SoilSampler>,
     started: bool,
+    /// Whether the run has its track (known at the first record).
+    has_track: bool,
     last_ns: Option<u64>,
     last_frame_ns: Option<u64>,
     last_track_ns: Option<u64>,
+    last_series_ns: Option<u64>,
+    last_pad_ns: Option<u64>,
     frame_count: u64,
     series_count: u64,
     run_info: BTreeMap<String, String>,
@@ -499,6 +542,12 @@ impl Recorder {
             return Err(invalid(format!(
                 "the 3D record rate must be a positive number of Hz, not {}",
                 options.rate_hz
+            )));
+        }
+        if !(options.tracked_rate_hz.is_finite() && options.tracked_rate_hz > 0.0) {
+            return Err(invalid(format!(
+                "the tracked 3D record rate must be a positive number of Hz, not {}",
+                options.tracked_rate_hz
             )));
         }
         if !(options.track_rate_hz.is_finite() && options.track_rate_hz > 0.0) {
@@ -540,9 +589,12 @@ impl Recorder {
             track_samples: Sampler::new(Some(options.track_rate_hz)),
             soil: crate::soil::SoilSampler::new(scene),
             started: false,
+            has_track: false,
             last_ns: None,
             last_frame_ns: None,
             last_track_ns: None,
+            last_series_ns: None,
+            last_pad_ns: None,
             frame_count: 0,
             series_count: 0,
             run_info: BTreeMap::new(),
@@ -573,9 +625,8 @@ impl Recorder {
     /// is `sim.time_s()` in ns; it must not go back.
     pub fn record(&mut self, sim: &Simulation) -> Result<(), RecordError> {
         let ns = self.advance(sim)?;
-        if self.series.due(ns) {
-            self.write_series(sim, ns)?;
-        }
+        let main = self.series.due(ns);
+        self.write_series(sim, ns, main)?;
         if self.track_samples.due(ns) {
             self.write_track(sim, ns)?;
         }
@@ -600,11 +651,9 @@ impl Recorder {
     /// Write a 3D frame and the series now, whatever the rates (for the last state of a run,
     /// before `finish`). Does nothing when this time was already written.
     pub fn record_now(&mut self, sim: &Simulation) -> Result<(), RecordError> {
-        let before = self.last_ns;
         let ns = self.advance(sim)?;
-        if before != Some(ns) || self.series_count == 0 {
-            self.write_series(sim, ns)?;
-        }
+        let main = self.last_series_ns != Some(ns);
+        self.write_series(sim, ns, main)?;
         if self.last_track_ns != Some(ns) {
             self.write_track(sim, ns)?;
         }
@@ -687,6 +736,11 @@ impl Recorder {
             })
             .collect();
         self.started = true;
+        // A run on its track has hundreds of bodies: its 3D frames at their own rate (this is
+        // before the first frame is due, so the sampler starts afresh).
+        self.frames = Sampler::new(Some(self.options.frame_rate_hz(sim.has_track())));
+        self.series = Sampler::new(self.options.series_rate(sim.has_track()));
+        self.has_track = sim.has_track();
         self.send(Packet::Start {
             ns,
             scene: Box::new(geometry::scene_update(sim, ns)),
@@ -712,16 +766,32 @@ impl Recorder {
         Ok(())
     }
 
-    fn write_series(&mut self, sim: &Simulation, ns: u64) -> Result<(), RecordError> {
-        self.send(Packet::Series {
-            ns,
-            stations: StationsMsg::from_sim(sim),
-            hull: HullMsg::from_sim(sim),
-            ground: GroundMsg::from_sim(sim),
-            pad: PadMsg::from_sim(sim).map(Box::new),
-        })?;
-        self.series_count += 1;
-        Ok(())
+    /// The series at `ns`: the stations, hull and ground when `main`, the pad (at every step)
+    /// unless it was written at this time already.
+    fn write_series(&mut self, sim: &Simulation, ns: u64, main: bool) -> Result<(), RecordError> {
+        let pad = if self.last_pad_ns == Some(ns) {
+            None
+        } else {
+            PadMsg::from_sim(sim).map(Box::new)
+        };
+        if !main && pad.is_none() {
+            return Ok(());
+        }
+        if pad.is_some() {
+            self.last_pad_ns = Some(ns);
+        }
+        let main = main.then(|| {
+            Box::new((
+                StationsMsg::from_sim(sim),
+                HullMsg::from_sim(sim),
+                GroundMsg::from_sim(sim),
+            ))
+        });
+        if main.is_some() {
+            self.series_count += 1;
+            self.last_series_ns = Some(ns);
+        }
+        self.send(Packet::Series { ns, main, pad })
     }
 
     fn write_track(&mut self, sim: &Simulation, ns: u64) -> Result<(), RecordError> {
@@ -786,11 +856,15 @@ impl Recorder {
             ("status", status.as_str().to_string()),
             ("end_time_s", end_time_s.to_string()),
             ("record_rate_hz", self.options.rate_hz.to_string()),
+            (
+                "frame_rate_hz",
+                self.options.frame_rate_hz(self.has_track).to_string(),
+            ),
             ("track_rate_hz", self.options.track_rate_hz.to_string()),
             (
                 "series_rate_hz",
                 self.options
-                    .series_rate_hz
+                    .series_rate(self.has_track)
                     .map_or("every step".to_string(), |r| r.to_string()),
             ),
             ("frames", self.frame_count.to_string()),
