@@ -87,6 +87,37 @@ fn a_drive_over_shows_one_peak_per_wheel_and_a_steady_top_run_tension() {
     // stand-in with known differences, not a measurement), with distances shifted by 2 m.
     let rec = tracksim_report::Recording::read(&mcap).unwrap();
     assert!(!rec.pad.is_empty(), "the recording has the /pad series");
+    // Every channel decodes in the Python readers; in Rerun's conversion every numeric series
+    // field is a Scalars column (the pad's too), every body has its transform and its points.
+    let m = mcap.as_os_str();
+    let text = common::python_readers(&[m, "--expect-track".as_ref()]);
+    assert!(
+        text.contains("decoded from the file's own schemas"),
+        "{text}"
+    );
+    let rerun: serde_json::Value = serde_json::from_str(&common::python_readers(&[
+        "--rerun".as_ref(),
+        m,
+        "--json".as_ref(),
+    ]))
+    .unwrap();
+    let pad = rerun["series"]["/pad"]["scalar_fields"].as_array().unwrap();
+    for f in [
+        ".pressure_pa",
+        ".platform_up_n",
+        ".link_tension_n",
+        ".distance_m",
+    ] {
+        assert!(pad.iter().any(|x| x == f), "/pad {f}: {pad:?}");
+    }
+    let bodies = json["bodies"].as_u64().unwrap();
+    assert_eq!(rerun["transform_frames"].as_u64().unwrap(), bodies);
+    assert_eq!(rerun["bodies"].as_u64().unwrap(), bodies + 1);
+    // The pad trace keeps every step in Rerun too.
+    assert_eq!(
+        rerun["series"]["/pad"]["rows"].as_u64().unwrap() as usize,
+        rec.pad.len()
+    );
     let settle_end = json["settle_sim_s"].as_f64().unwrap();
     let mut csv = String::from(
         "# synthetic: the simulated trace x 0.95\ndistance_m,platform_up_n,link_tension_n\n",

@@ -26,3 +26,21 @@ pub fn json(args: &[&str]) -> Value {
     serde_json::from_str(&stdout)
         .unwrap_or_else(|e| panic!("stdout is one JSON object: {e}\n{stdout}"))
 }
+
+/// Run `tests/python/run.sh ARGS` (the independent readers, in the venv it builds): its stdout,
+/// which must be a success.
+pub fn python_readers(args: &[&std::ffi::OsStr]) -> String {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/run.sh");
+    let out = Command::new("bash")
+        .arg(script)
+        .args(args)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "tests/python/run.sh {args:?}: {stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
