@@ -8,11 +8,11 @@
 //! |---|---|---|
 //! | `/scene` | protobuf `foxglove.SceneUpdate` | once, at the first record: one entity per body, `frame_locked`, in the frame named after the body; a ground plate in `world` |
 //! | `/bodies/<id>` | protobuf `foxglove.PointCloud` | once, at the first record: each `/scene` entity's outline as points in its frame, for Rerun ([`points`]) |
-//! | `/tf` | protobuf `foxglove.FrameTransforms` | at [`RecorderOptions::rate_hz`]: `world` → `hull` → `arm_L1` → `wheel_L1`, … |
-//! | `/stations` | protobuf `tracksim.Stations` | every step: per station `load_n`, `beta_deg`, `spring_torque_nm`, … |
+//! | `/tf` | protobuf `foxglove.FrameTransforms` | at [`RecorderOptions::rate_hz`] (a run on its track: [`RecorderOptions::tracked_rate_hz`], 5 Hz): `world` → `hull` → `arm_L1` → `wheel_L1`, … |
+//! | `/stations` | protobuf `tracksim.Stations` | every step (a run on its track: 120 Hz): per station `load_n`, `beta_deg`, `spring_torque_nm`, … |
 //! | `/hull` | protobuf `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
 //! | `/ground` | protobuf `tracksim.Ground` | every step: `ground_reaction_n`, `weight_n`, `reaction_error_rel` |
-//! | `/track` | protobuf `tracksim.Track` | every step, with a track: per side the pin tensions, shoe ground forces and pressures, tensioner force and travel |
+//! | `/track` | protobuf `tracksim.Track` | at [`RecorderOptions::track_rate_hz`] (10 Hz), with a track: per side the pin tensions, shoe ground forces and pressures, tensioner force and travel |
 //! | `/pad` | protobuf `tracksim.Pad` | every step, with an instrumented pad ([`pad`]): platform up/down, pressure, link tension, distance, run |
 //! | `/result` | JSON, `tracksim.Result` | once, at the end: `status` and the run's summary |
 //! | `/soil/grid`, `/soil/shoes` | `foxglove.Grid`, protobuf `tracksim.SoilShoes` | with soil patches: the sinkage map and per-shoe pressure ([`soil`]) |
