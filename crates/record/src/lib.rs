@@ -7,14 +7,15 @@
 //! | topic | encoding / schema | when |
 //! |---|---|---|
 //! | `/scene` | protobuf `foxglove.SceneUpdate` | once, at the first record: one entity per body, `frame_locked`, in the frame named after the body; a ground plate in `world` |
-//! | `/tf` | protobuf `foxglove.FrameTransforms` | at [`RecorderOptions::rate_hz`]: `world` → `hull` → `arm_L1` → `wheel_L1`, … |
-//! | `/stations` | JSON, `tracksim.Stations` | every step: per station `load_n`, `beta_deg`, `spring_torque_nm`, … |
-//! | `/hull` | JSON, `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
-//! | `/ground` | JSON, `tracksim.Ground` | every step: `ground_reaction_n`, `weight_n`, `reaction_error_rel` |
-//! | `/track` | JSON, `tracksim.Track` | every step, with a track: per side the pin tensions, shoe ground forces and pressures, tensioner force and travel |
-//! | `/pad` | JSON, `tracksim.Pad` | every step, with an instrumented pad ([`pad`]): platform up/down, pressure, link tension, distance, run |
+//! | `/bodies/<id>` | protobuf `foxglove.PointCloud` | once, at the first record: each `/scene` entity's outline as points in its frame, for Rerun ([`points`]) |
+//! | `/tf` | protobuf `foxglove.FrameTransforms` | at [`RecorderOptions::rate_hz`] (a run on its track: [`RecorderOptions::tracked_rate_hz`], 5 Hz): `world` → `hull` → `arm_L1` → `wheel_L1`, … |
+//! | `/stations` | protobuf `tracksim.Stations` | every step (a run on its track: 120 Hz): per station `load_n`, `beta_deg`, `spring_torque_nm`, … |
+//! | `/hull` | protobuf `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
+//! | `/ground` | protobuf `tracksim.Ground` | every step: `ground_reaction_n`, `weight_n`, `reaction_error_rel` |
+//! | `/track` | protobuf `tracksim.Track` | at [`RecorderOptions::track_rate_hz`] (10 Hz), with a track: per side the pin tensions, shoe ground forces and pressures, tensioner force and travel |
+//! | `/pad` | protobuf `tracksim.Pad` | every step, with an instrumented pad ([`pad`]): platform up/down, pressure, link tension, distance, run |
 //! | `/result` | JSON, `tracksim.Result` | once, at the end: `status` and the run's summary |
-//! | `/soil/grid`, `/soil/shoes` | `foxglove.Grid`, JSON `tracksim.SoilShoes` | with soil patches: the sinkage map and per-shoe pressure ([`soil`]) |
+//! | `/soil/grid`, `/soil/shoes` | `foxglove.Grid`, protobuf `tracksim.SoilShoes` | with soil patches: the sinkage map and per-shoe pressure ([`soil`]) |
 //!
 //! Log times are the simulated time in ns (never decreasing). Metadata records: `scene` (the scene
 //! file's path and text), `solver` (solver settings), `tracksim` (version, status, rates, counts)
@@ -31,11 +32,13 @@ mod error;
 pub mod geometry;
 pub mod messages;
 pub mod pad;
+pub mod points;
 mod recorder;
 pub mod soil;
 
 pub use error::RecordError;
 pub use recorder::{
     METADATA_RESULT, METADATA_SCENE, METADATA_SOLVER, METADATA_TRACKSIM, Recorder, RecorderOptions,
-    RunStatus, TRACKSIM_VERSION,
+    RunStatus, TRACK_SERIES_RATE_HZ, TRACKED_FRAME_RATE_HZ, TRACKED_SERIES_RATE_HZ,
+    TRACKSIM_VERSION,
 };

@@ -5,12 +5,25 @@ mod common;
 use std::collections::{BTreeMap, BTreeSet};
 
 use foxglove::Decode;
-use foxglove::messages::{FrameTransforms, SceneUpdate};
-use tracksim_record::messages::{GroundMsg, HullMsg, ResultMsg, StationsMsg};
+use foxglove::messages::{FrameTransforms, PointCloud, SceneUpdate};
+use tracksim_record::messages::{GroundMsg, HullMsg, ResultMsg, Series, StationsMsg};
+use tracksim_record::points::TOPIC_BODIES_PREFIX;
 use tracksim_record::{RecordError, Recorder, RecorderOptions};
 use tracksim_sim::{SimOptions, Simulation};
 
 const TOPICS: [&str; 6] = ["/scene", "/tf", "/stations", "/hull", "/ground", "/result"];
+
+/// A series message, decoded with its `prost` mirror, from a channel with its protobuf schema.
+fn series<T: Series>(msg: &mcap::Message) -> T {
+    let schema = msg.channel.schema.as_ref().unwrap();
+    assert_eq!(
+        (schema.name.as_str(), schema.encoding.as_str()),
+        (T::SCHEMA_NAME, "protobuf"),
+        "{}",
+        msg.channel.topic
+    );
+    prost::Message::decode(&msg.data[..]).unwrap()
+}
 
 fn metadata(bytes: &[u8]) -> BTreeMap<String, BTreeMap<String, String>> {
     let summary = mcap::Summary::read(bytes)
@@ -56,6 +69,7 @@ fn settled_recording_reads_back() {
     let mut result = None;
     let mut scene_update = None;
     let mut last_tf = None;
+    let mut bodies = BTreeSet::new();
     for msg in mcap::MessageStream::new(&bytes).unwrap() {
         let msg = msg.unwrap();
         let ch = &msg.channel;
@@ -82,14 +96,12 @@ fn settled_recording_reads_back() {
         *count.entry(ch.topic.clone()).or_default() += 1;
         match ch.topic.as_str() {
             "/stations" => {
-                let m: StationsMsg = serde_json::from_slice(&msg.data).unwrap();
+                let m: StationsMsg = series(&msg);
                 assert_eq!(msg.log_time, (m.time_s * 1e9).round() as u64);
                 last_stations = Some(m);
             }
-            "/hull" => last_hull = Some(serde_json::from_slice::<HullMsg>(&msg.data).unwrap()),
-            "/ground" => {
-                last_ground = Some(serde_json::from_slice::<GroundMsg>(&msg.data).unwrap())
-            }
+            "/hull" => last_hull = Some(series::<HullMsg>(&msg)),
+            "/ground" => last_ground = Some(series::<GroundMsg>(&msg)),
             "/result" => result = Some(serde_json::from_slice::<ResultMsg>(&msg.data).unwrap()),
             "/scene" => {
                 assert_eq!(schema.name, "foxglove.SceneUpdate");
@@ -99,10 +111,24 @@ fn settled_recording_reads_back() {
                 assert_eq!(schema.name, "foxglove.FrameTransforms");
                 last_tf = Some(FrameTransforms::decode(&msg.data[..]).unwrap());
             }
+            t if t.starts_with(TOPIC_BODIES_PREFIX) => {
+                assert_eq!(schema.name, "foxglove.PointCloud");
+                let cloud = PointCloud::decode(&msg.data[..]).unwrap();
+                let id = &t[TOPIC_BODIES_PREFIX.len()..];
+                let frame = if id == "ground" { "world" } else { id };
+                assert_eq!(cloud.frame_id, frame, "{t}");
+                assert!(!cloud.data.is_empty(), "{t}: no points");
+                bodies.insert(t.to_string());
+            }
             t => panic!("unexpected topic {t}"),
         }
     }
+    topics.retain(|t| !t.starts_with(TOPIC_BODIES_PREFIX));
     assert_eq!(topics, TOPICS.iter().map(|t| t.to_string()).collect());
+    // One point cloud per `/scene` entity (the bodies and the ground), once.
+    let entities = scene_update.as_ref().unwrap().entities.len();
+    assert_eq!(bodies.len(), entities);
+    assert!(bodies.iter().all(|t| count[t] == 1));
     // Series at every step (plus the start), 3D at 50 Hz, geometry and result once.
     // The settle's steps and the verification's after them.
     let steps = (report.steps + report.verification.as_ref().map_or(0, |v| v.steps)) as usize;
@@ -227,7 +253,7 @@ fn interrupted_recording_is_readable_and_says_so() {
     let mut result = None;
     for msg in mcap::MessageStream::new(&bytes).unwrap() {
         let msg = msg.unwrap();
-        n += 1;
+        n += usize::from(!msg.channel.topic.starts_with(TOPIC_BODIES_PREFIX));
         if msg.channel.topic == "/result" {
             result = Some(serde_json::from_slice::<ResultMsg>(&msg.data).unwrap());
         }
