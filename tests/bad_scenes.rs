@@ -438,3 +438,26 @@ fn a_part_placed_at_the_end_of_the_float_range_names_its_key() {
         ],
     );
 }
+
+#[test]
+fn a_part_of_absurd_size_names_its_key() {
+    // Found by the fuzzer (seed 1, input 6283): a guide 1e300 m high panicked in parry's EPA
+    // (index out of bounds) when the shoes met the wheels.
+    assert_error(
+        "guide",
+        &replaced("guide_height_m = ", "guide_height_m = 1e300 #"),
+        &["track.guide_height_m", "at most 100 m"],
+    );
+}
+
+#[test]
+fn a_preload_of_next_to_nothing_does_not_panic() {
+    // Found by the fuzzer (seed 1, input 10321): with the smallest positive preload the top run's
+    // sag overflowed to NaN and sorting the loop's arc lengths panicked. The run is now left
+    // straight there, as a fixed tensioner's; the loop still has to close.
+    let text = PAPER.replacen("preload_n = ", "preload_n = 2.2250738585072014e-308 #", 1);
+    assert!(text != PAPER, "the paper scene has a tensioner preload");
+    let (code, stderr) = check("preload", &text);
+    assert!(code == 0 || code == 1, "{code}: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

@@ -5,6 +5,9 @@
 /// How far from the hull origin a position on the vehicle may lie (pivots, the hull's centre of
 /// gravity, the sprocket, idler and rollers), m.
 pub const MAX_POSITION_M: f64 = 100.0;
+/// The largest size of a part — the hull box, an arm, a wheel, the track's pitch, width, pad and
+/// guide, m: past it a part is no vehicle's, and the collision shapes lose their precision.
+pub const MAX_SIZE_M: f64 = 100.0;
 /// Road-wheel stations on one side.
 pub const MAX_STATIONS_PER_SIDE: usize = 32;
 /// Shoes in one side's loop (tanks have 70–110).

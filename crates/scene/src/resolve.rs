@@ -80,6 +80,20 @@ impl Resolver<'_> {
         }
     }
 
+    /// A size of a part (a length, radius, width or thickness): positive and at most
+    /// [`limits::MAX_SIZE_M`].
+    fn size(&self, key: &str, v: f64) -> R<f64> {
+        self.positive(key, v)?;
+        if v <= limits::MAX_SIZE_M {
+            Ok(v)
+        } else {
+            Err(self.err(
+                key,
+                format!("must be at most {} m, got {v}", limits::MAX_SIZE_M),
+            ))
+        }
+    }
+
     /// A position in hull coordinates: finite and within [`limits::MAX_POSITION_M`] of the origin.
     fn position(&self, key: &str, v: f64) -> R<f64> {
         self.finite(key, v)?;
@@ -181,9 +195,9 @@ impl Resolver<'_> {
     fn vehicle(&self, v: &VehicleFile) -> R<Vehicle> {
         let h = &v.hull;
         let size = Vector3::new(
-            self.positive("vehicle.hull.length_m", h.length_m)?,
-            self.positive("vehicle.hull.width_m", h.width_m)?,
-            self.positive("vehicle.hull.height_m", h.height_m)?,
+            self.size("vehicle.hull.length_m", h.length_m)?,
+            self.size("vehicle.hull.width_m", h.width_m)?,
+            self.size("vehicle.hull.height_m", h.height_m)?,
         );
         let mass = self.positive("vehicle.hull.mass_kg", h.mass_kg)?;
         let inertia = match h.inertia_kg_m2 {
@@ -314,8 +328,8 @@ impl Resolver<'_> {
     }
 
     fn wheel(&self, key: &str, w: &WheelFile) -> R<RoadWheel> {
-        let r = self.positive(&format!("{key}.radius_m"), w.radius_m)?;
-        let width = self.positive(&format!("{key}.width_m"), w.width_m)?;
+        let r = self.size(&format!("{key}.radius_m"), w.radius_m)?;
+        let width = self.size(&format!("{key}.width_m"), w.width_m)?;
         let m = self.positive(&format!("{key}.mass_kg"), w.mass_kg)?;
         let gap = self.non_negative(&format!("{key}.twin_gap_m"), w.twin_gap_m)?;
         if gap >= width {
@@ -343,7 +357,7 @@ impl Resolver<'_> {
     }
 
     fn arm(&self, key: &str, a: &ArmFile) -> R<RoadArm> {
-        let len = self.positive(&format!("{key}.length_m"), a.length_m)?;
+        let len = self.size(&format!("{key}.length_m"), a.length_m)?;
         let m = self.positive(&format!("{key}.mass_kg"), a.mass_kg)?;
         let cg = match a.cg_from_pivot_m {
             Some(c) => self.non_negative(&format!("{key}.cg_from_pivot_m"), c)?,
@@ -638,7 +652,7 @@ impl Resolver<'_> {
                 ),
             ));
         }
-        let pitch = self.positive(&format!("{k}.pitch_m"), t.pitch_m)?;
+        let pitch = self.size(&format!("{k}.pitch_m"), t.pitch_m)?;
         let ls = match t.shoe_pin_spacing_m {
             Some(v) => self.positive(&format!("{k}.shoe_pin_spacing_m"), v)?,
             None => 0.65 * pitch,
@@ -650,9 +664,9 @@ impl Resolver<'_> {
             ));
         }
         let lc = pitch - ls;
-        let width = self.positive(&format!("{k}.width_m"), t.width_m)?;
+        let width = self.size(&format!("{k}.width_m"), t.width_m)?;
         let pad_len = match t.pad_length_m {
-            Some(v) => self.positive(&format!("{k}.pad_length_m"), v)?,
+            Some(v) => self.size(&format!("{k}.pad_length_m"), v)?,
             None => pitch - 0.004,
         };
         if pad_len > pitch {
@@ -661,11 +675,11 @@ impl Resolver<'_> {
                 format!("the pad ({pad_len} m) is longer than the pitch ({pitch} m)"),
             ));
         }
-        let pad = self.positive(&format!("{k}.pad_thickness_m"), t.pad_thickness_m)?;
-        let rubber = self.non_negative(
-            &format!("{k}.rubber_pad_thickness_m"),
-            t.rubber_pad_thickness_m,
-        )?;
+        let pad = self.size(&format!("{k}.pad_thickness_m"), t.pad_thickness_m)?;
+        let rubber = match t.rubber_pad_thickness_m {
+            0.0 => 0.0,
+            v => self.size(&format!("{k}.rubber_pad_thickness_m"), v)?,
+        };
         let shoe_mass = self.positive(&format!("{k}.shoe_mass_kg"), t.shoe_mass_kg)?;
         let conn_mass =
             self.non_negative(&format!("{k}.connector_mass_kg"), t.connector_mass_kg)?;
@@ -691,7 +705,7 @@ impl Resolver<'_> {
             ),
         )?;
         let conn_r = match t.connector_radius_m {
-            Some(v) => self.positive(&format!("{k}.connector_radius_m"), v)?,
+            Some(v) => self.size(&format!("{k}.connector_radius_m"), v)?,
             None => 0.02,
         };
         let conn_m = conn_mass.max(1e-3);
@@ -705,19 +719,19 @@ impl Resolver<'_> {
             ),
         )?;
         let conn_y = match t.connector_y_m {
-            Some(v) => self.positive(&format!("{k}.connector_y_m"), v)?,
+            Some(v) => self.size(&format!("{k}.connector_y_m"), v)?,
             None => 0.5 * width,
         };
-        let guide_h = self.positive(&format!("{k}.guide_height_m"), t.guide_height_m)?;
+        let guide_h = self.size(&format!("{k}.guide_height_m"), t.guide_height_m)?;
         let guide_w = match t.guide_width_m {
-            Some(v) => self.positive(&format!("{k}.guide_width_m"), v)?,
+            Some(v) => self.size(&format!("{k}.guide_width_m"), v)?,
             None => 0.04,
         };
         let guide_l = match t.guide_length_m {
-            Some(v) => self.positive(&format!("{k}.guide_length_m"), v)?,
+            Some(v) => self.size(&format!("{k}.guide_length_m"), v)?,
             None => 0.4 * ls,
         };
-        let centre_y = self.positive(&format!("{k}.centre_y_m"), t.centre_y_m)?;
+        let centre_y = self.size(&format!("{k}.centre_y_m"), t.centre_y_m)?;
 
         // Road wheels must straddle the guide.
         let first = vehicle
@@ -776,14 +790,14 @@ impl Resolver<'_> {
             },
         };
         let wheel = |wk: &str, w: &TrackWheelFile, default_mass: Option<f64>| -> R<TrackWheel> {
-            let r = self.positive(&format!("{wk}.radius_m"), w.radius_m)?;
+            let r = self.size(&format!("{wk}.radius_m"), w.radius_m)?;
             let m = match (w.mass_kg, default_mass) {
                 (Some(m), _) => self.positive(&format!("{wk}.mass_kg"), m)?,
                 (None, Some(m)) => m,
                 (None, None) => return Err(self.err(format!("{wk}.mass_kg"), "is required")),
             };
             let width_w = match w.width_m {
-                Some(v) => self.positive(&format!("{wk}.width_m"), v)?,
+                Some(v) => self.size(&format!("{wk}.width_m"), v)?,
                 None => first.width_m,
             };
             let gap = match w.twin_gap_m {

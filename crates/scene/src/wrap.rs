@@ -310,6 +310,11 @@ impl Belt {
         // its solution is the least concave majorant, the upper hull of the points.
         let l = a[0] - b[0];
         let k = sag.weight_n_per_m / (2.0 * sag.tension_n);
+        // A free sag deeper than 100 m (a preload of next to nothing) has no meaning here, and
+        // its arithmetic overflows: leave the run straight, as a fixed tensioner's.
+        if !(k * l * l / 4.0 < 100.0) {
+            return self;
+        }
         let p: Vec<f64> = xs
             .iter()
             .map(|&x| {
@@ -386,7 +391,7 @@ impl Belt {
     /// The point at arc length `s` from the start (taken modulo the length).
     pub fn at(&self, s: f64) -> [f64; 2] {
         let s = s.rem_euclid(self.length_m);
-        let k = match self.starts.binary_search_by(|x| x.partial_cmp(&s).unwrap()) {
+        let k = match self.starts.binary_search_by(|x| x.total_cmp(&s)) {
             Ok(k) => k,
             Err(k) => k.saturating_sub(1),
         };
