@@ -118,13 +118,6 @@ impl Resolver<'_> {
         Ok(Vector3::from(v))
     }
 
-    fn vec3(&self, key: &str, v: [f64; 3]) -> R<Vector3<f64>> {
-        for (i, c) in v.iter().enumerate() {
-            self.finite(&format!("{key}[{i}]"), *c)?;
-        }
-        Ok(Vector3::from(v))
-    }
-
     pub fn scene(&self, name_from_path: &str, text: &str, file: SceneFile) -> R<Scene> {
         let vehicle = self.vehicle(&file.vehicle)?;
         let track = file

@@ -285,7 +285,7 @@ impl Belt {
         let ((ka, sa), (kb, sb)) = (tops[0], tops[tops.len() - 1]);
         let (a, b) = (self.segs[ka].at(sa), self.segs[kb].at(sb));
         // A bottom run longer than a kilometre is no vehicle's (validation refuses one): no sag.
-        if kb <= ka || a[0] - b[0] < 1e-3 || !(a[0] - b[0] < 1000.0) {
+        if kb <= ka || a[0] - b[0] < 1e-3 || a[0] - b[0] >= 1000.0 || (a[0] - b[0]).is_nan() {
             return self;
         }
         let n = (((a[0] - b[0]) / 0.01).ceil() as usize).max(8);
@@ -312,7 +312,8 @@ impl Belt {
         let k = sag.weight_n_per_m / (2.0 * sag.tension_n);
         // A free sag deeper than 100 m (a preload of next to nothing) has no meaning here, and
         // its arithmetic overflows: leave the run straight, as a fixed tensioner's.
-        if !(k * l * l / 4.0 < 100.0) {
+        let depth = k * l * l / 4.0;
+        if depth.is_nan() || depth >= 100.0 {
             return self;
         }
         let p: Vec<f64> = xs

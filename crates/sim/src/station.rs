@@ -260,13 +260,15 @@ impl RoadStation {
 
     /// Spring, unit damping, damper and aid torques from the arm state, applied on the arm (its
     /// torques reset first: they persist in rapier). Returns the torque for the hull to take,
-    /// opposite. `soil_dt`: the step when the wheels' support is the soil's explicit force.
+    /// opposite. `soil_dt`: the step when the wheels' support is not rigid ground (the soil's
+    /// explicit force, or the track's shoes).
     ///
     /// The torques are explicit, once a step. An explicit damper `c` on an inertia `I` overshoots
     /// for `c·dt/I > 1` and blows up for `c·dt/I > 2`. On rigid ground the wheel's support is one
-    /// of rapier's implicit contacts and the inertia the damper meets is large. Over soil it meets
-    /// little more than the arm and wheel's own inertia `I_a`, so there the dampers' total secant
-    /// coefficient is capped at `I_a/dt` (docs/simulation.md, "Dampers over soil").
+    /// of rapier's implicit contacts and the inertia the damper meets is large. Over soil, and on
+    /// a track whose shoe unloads under the wheel, it meets little more than the arm and wheel's
+    /// own inertia `I_a`, so there the dampers' total secant coefficient is capped at `I_a/dt`
+    /// (docs/simulation.md, "Dampers over soil and on the track").
     pub(crate) fn apply_torque(
         &mut self,
         world: &mut PhysicsWorld,
