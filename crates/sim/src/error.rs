@@ -60,7 +60,7 @@ pub enum SimError {
         /// Simulated time, s.
         time_s: f64,
     },
-    /// A hydrogas strut used up its gas volume (travel at 0.98 of the travel that empties it).
+    /// A hydrogas strut used up its gas volume ([`tracksim_suspension::HydrogasStrut::is_bottomed`]).
     #[error(
         "station {station} ({key}): the hydrogas strut bottoms out (travel {travel_m:.4} m of {max_travel_m:.4} m) at t = {time_s:.3} s"
     )]

@@ -340,7 +340,7 @@ impl RoadStation {
     pub(crate) fn check_strut(&self, t: f64) -> Result<(), SimError> {
         if let Some(strut) = self.st.spring.strut() {
             let travel = strut.lever.travel_m(self.beta);
-            if travel >= 0.98 * strut.max_travel_m() {
+            if strut.is_bottomed(travel) {
                 return Err(SimError::StrutBottomed {
                     station: self.label.clone(),
                     key: self.st.key.clone(),

@@ -342,7 +342,7 @@ pub(crate) fn check_station(st: &Station, l: &StationLoad) -> Result<(), Statics
         return Err(stop("rebound", st.arm.rebound_stop_rad));
     }
     if let (Some(strut), Some(travel)) = (st.spring.strut(), l.strut_travel_m)
-        && travel >= 0.98 * strut.max_travel_m()
+        && strut.is_bottomed(travel)
     {
         return Err(StaticsError::StrutBottomed {
             station: st.label(),

@@ -36,6 +36,13 @@ impl HydrogasStrut {
         self.gas_volume_m3 / self.piston_area_m2
     }
 
+    /// True when the strut at travel `s` has bottomed out: at 0.98 of [`Self::max_travel_m`],
+    /// its gas at 50 times the charge's volume ratio. One threshold for the statics and the
+    /// simulation, so that both name the strut alike.
+    pub fn is_bottomed(&self, travel_m: f64) -> bool {
+        travel_m >= 0.98 * self.max_travel_m()
+    }
+
     /// Gas pressure at travel `s`, Pa absolute.
     pub fn pressure_pa(&self, travel_m: f64) -> f64 {
         let v = self.gas_volume_at_m3(travel_m);
