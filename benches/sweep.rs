@@ -27,6 +27,22 @@ fn statics_cases(c: &mut Criterion) {
             }
         })
     });
+    // The case's parts apart: its scene (edit, load, validate), its statics, its JSON.
+    group.bench_function("paper_design_scene_only", |b| {
+        b.iter(|| {
+            for case in cases {
+                std::hint::black_box(plan.scene(case).unwrap());
+            }
+        })
+    });
+    let scenes: Vec<_> = cases.iter().map(|case| plan.scene(case).unwrap()).collect();
+    group.bench_function("paper_design_statics_only", |b| {
+        b.iter(|| {
+            for scene in &scenes {
+                std::hint::black_box(tracksim_statics::solve(&scene.vehicle).unwrap());
+            }
+        })
+    });
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir_all(dir.path().join("cases")).unwrap();
     group.bench_function("paper_design_written", |b| {

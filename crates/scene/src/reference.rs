@@ -82,8 +82,14 @@ pub fn parse_wheel_loads(source: &str, text: &str) -> Result<WheelLoadTable, Str
 
 /// The built-in table by name.
 pub fn builtin(name: &str) -> Option<WheelLoadTable> {
+    // Parsed once per process: a sweep loads the scene for every case.
+    static TABLE1: std::sync::OnceLock<WheelLoadTable> = std::sync::OnceLock::new();
     (name == "paper-table1").then(|| {
-        parse_wheel_loads("paper-table1", PAPER_TABLE1_CSV).expect("built-in table parses")
+        TABLE1
+            .get_or_init(|| {
+                parse_wheel_loads("paper-table1", PAPER_TABLE1_CSV).expect("built-in table parses")
+            })
+            .clone()
     })
 }
 

@@ -3,7 +3,7 @@ use tracksim_scene::{Side, Station, Vehicle};
 use tracksim_suspension::STANDARD_GRAVITY_MPS2 as G;
 
 use crate::StaticsError;
-use crate::pose::{HullPose, contact_angle_at};
+use crate::pose::{HullPose, PoseFrame, contact_angle_in};
 use crate::stiffness;
 
 /// One station at equilibrium.
@@ -108,8 +108,29 @@ pub fn station_load_at(
     pose: &HullPose,
     support_z_m: f64,
 ) -> Result<StationLoad, StaticsError> {
-    let beta =
-        contact_angle_at(st, pose, support_z_m).ok_or_else(|| StaticsError::CannotReachGround {
+    let frame = PoseFrame::new(pose);
+    Ok(station_state(st, &frame, support_z_m)?.load(st, &frame))
+}
+
+/// What one evaluation of the equilibrium needs of a station; [`StationState::load`] adds the
+/// rest of a [`StationLoad`] once, at the solution.
+struct StationState {
+    beta_rad: f64,
+    load_n: f64,
+    spring_torque_nm: f64,
+    /// World position of the wheel centre, m.
+    wheel_centre_m: Vector3<f64>,
+    contact_m: Vector3<f64>,
+}
+
+fn station_state(
+    st: &Station,
+    frame: &PoseFrame,
+    support_z_m: f64,
+) -> Result<StationState, StaticsError> {
+    let beta = contact_angle_in(st, frame, support_z_m).ok_or_else(|| {
+        let pose = &frame.pose;
+        StaticsError::CannotReachGround {
             station: st.label(),
             key: st.key.clone(),
             detail: format!(
@@ -119,63 +140,90 @@ pub fn station_load_at(
                 pose.roll_rad.to_degrees(),
                 support_z_m
             ),
-        })?;
-    let rot = pose.rotation();
-    let dz_dbeta = st.arm.length_m * (rot * st.arm_direction_slope(beta)).z;
+        }
+    })?;
+    let dz_dbeta = st.arm.length_m * (frame.rotation * st.arm_direction_slope(beta)).z;
     let torque = st.spring.torque_nm(beta);
     let load = unsprung_at_wheel_n(st) - torque / dz_dbeta;
-    let mut contact = pose.to_world(&st.wheel_centre_m(beta));
+    let wheel_centre = frame.to_world(&st.wheel_centre_m(beta));
+    let mut contact = wheel_centre;
     contact.z -= st.wheel.radius_m;
-    Ok(StationLoad {
-        side: st.side,
-        index: st.index,
+    Ok(StationState {
         beta_rad: beta,
         load_n: load,
         spring_torque_nm: torque,
+        wheel_centre_m: wheel_centre,
         contact_m: contact,
-        pivot_world_m: pose.to_world(&st.pivot_m),
-        wheel_rate_n_per_m: stiffness::wheel_rate_n_per_m(st, beta),
-        secant_stiffness_n_per_m: match st.spring {
-            tracksim_suspension::SpringUnit::TorsionBar(_) => {
-                Some(stiffness::torsion_bar_stiffness_n_per_m(st, beta, 0.0))
-            }
-            _ => None,
-        },
-        strut_travel_m: st.spring.strut().map(|s| s.lever.travel_m(beta)),
     })
 }
 
-/// Weight and world centre of gravity of the whole vehicle at a pose with given arm angles.
-fn mass_properties(v: &Vehicle, pose: &HullPose, betas: &[f64]) -> (f64, Vector3<f64>) {
+impl StationState {
+    fn load(&self, st: &Station, frame: &PoseFrame) -> StationLoad {
+        let beta = self.beta_rad;
+        StationLoad {
+            side: st.side,
+            index: st.index,
+            beta_rad: beta,
+            load_n: self.load_n,
+            spring_torque_nm: self.spring_torque_nm,
+            contact_m: self.contact_m,
+            pivot_world_m: frame.to_world(&st.pivot_m),
+            wheel_rate_n_per_m: stiffness::wheel_rate_n_per_m(st, beta),
+            secant_stiffness_n_per_m: match st.spring {
+                tracksim_suspension::SpringUnit::TorsionBar(_) => {
+                    Some(stiffness::torsion_bar_stiffness_n_per_m(st, beta, 0.0))
+                }
+                _ => None,
+            },
+            strut_travel_m: st.spring.strut().map(|s| s.lever.travel_m(beta)),
+        }
+    }
+}
+
+/// Weight of the whole vehicle (hull, arms, wheels), N.
+fn weight_n(v: &Vehicle) -> f64 {
     let mut w = G * v.hull.mass_kg;
-    let mut moment = pose.to_world(&v.hull.cg_m) * w;
-    for (st, &beta) in v.stations.iter().zip(betas) {
+    for st in &v.stations {
+        w += G * st.arm.mass_kg + G * st.wheel.mass_kg;
+    }
+    w
+}
+
+/// World centre of gravity of the whole vehicle of weight `w` at a pose with the stations' states.
+fn centre_of_gravity(
+    v: &Vehicle,
+    frame: &PoseFrame,
+    states: &[StationState],
+    w: f64,
+) -> Vector3<f64> {
+    let mut moment = frame.to_world(&v.hull.cg_m) * (G * v.hull.mass_kg);
+    for (st, s) in v.stations.iter().zip(states) {
         let wa = G * st.arm.mass_kg;
         let ww = G * st.wheel.mass_kg;
-        moment +=
-            pose.to_world(&st.arm_cg_m(beta)) * wa + pose.to_world(&st.wheel_centre_m(beta)) * ww;
-        w += wa + ww;
+        moment += frame.to_world(&st.arm_cg_m(s.beta_rad)) * wa + s.wheel_centre_m * ww;
     }
-    (w, moment / w)
+    moment / w
 }
 
 struct Evaluation {
     residual: Vector3<f64>,
-    loads: Vec<StationLoad>,
+    frame: PoseFrame,
+    states: Vec<StationState>,
     weight_n: f64,
     cg: Vector3<f64>,
 }
 
 fn evaluate(v: &Vehicle, pose: &HullPose) -> Result<Evaluation, StaticsError> {
-    let loads = v
+    let frame = PoseFrame::new(pose);
+    let states = v
         .stations
         .iter()
-        .map(|st| station_load(st, pose))
+        .map(|st| station_state(st, &frame, 0.0))
         .collect::<Result<Vec<_>, _>>()?;
-    let betas: Vec<f64> = loads.iter().map(|l| l.beta_rad).collect();
-    let (w, cg) = mass_properties(v, pose, &betas);
+    let w = weight_n(v);
+    let cg = centre_of_gravity(v, &frame, &states, w);
     let (mut f, mut mx, mut my) = (-w, 0.0, 0.0);
-    for l in &loads {
+    for l in &states {
         f += l.load_n;
         mx += l.load_n * (l.contact_m.y - cg.y);
         my += l.load_n * (l.contact_m.x - cg.x);
@@ -186,10 +234,23 @@ fn evaluate(v: &Vehicle, pose: &HullPose) -> Result<Evaluation, StaticsError> {
             mx / (w * v.hull.size_m.y),
             my / (w * v.hull.size_m.x),
         ),
-        loads,
+        frame,
+        states,
         weight_n: w,
         cg,
     })
+}
+
+/// The force residual of [`evaluate`] alone, for the level start: the same sum, without the
+/// moments.
+fn force_residual(v: &Vehicle, pose: &HullPose) -> Result<f64, StaticsError> {
+    let frame = PoseFrame::new(pose);
+    let w = weight_n(v);
+    let mut f = -w;
+    for st in &v.stations {
+        f += station_state(st, &frame, 0.0)?.load_n;
+    }
+    Ok(f / w)
 }
 
 /// The pose of Newton's unknowns (clearance, pitch, roll).
@@ -303,7 +364,13 @@ fn finish(
     eval: Evaluation,
     iterations: usize,
 ) -> Result<Equilibrium, StaticsError> {
-    for (st, l) in v.stations.iter().zip(&eval.loads) {
+    let loads: Vec<StationLoad> = v
+        .stations
+        .iter()
+        .zip(&eval.states)
+        .map(|(st, s)| s.load(st, &eval.frame))
+        .collect();
+    for (st, l) in v.stations.iter().zip(&loads) {
         check_station(st, l)?;
     }
     let pose = pose_of(&x);
@@ -314,7 +381,7 @@ fn finish(
         weight_n: eval.weight_n,
         sprung_weight_n: G * v.hull.mass_kg,
         residual: Residual::from_vector(&eval.residual),
-        stations: eval.loads,
+        stations: loads,
         iterations,
     })
 }
@@ -376,9 +443,7 @@ fn initial_clearance(v: &Vehicle) -> Result<f64, StaticsError> {
             detail: "no hull height lets every wheel touch level ground: pivot heights and arm lengths do not overlap".into(),
         });
     }
-    let force = |c: f64| -> Result<f64, StaticsError> {
-        evaluate(v, &HullPose::level(c)).map(|e| e.residual[0])
-    };
+    let force = |c: f64| force_residual(v, &HullPose::level(c));
     let (f_lo, f_hi) = (force(lo)?, force(hi)?);
     if f_lo < 0.0 {
         return Err(StaticsError::NoEquilibrium(format!(

@@ -30,7 +30,29 @@ impl HullPose {
 
     /// World position of a hull-frame point (hull origin above the world origin).
     pub fn to_world(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        Vector3::new(0.0, 0.0, self.clearance_m) + self.rotation() * p
+        PoseFrame::new(self).to_world(p)
+    }
+}
+
+/// A hull pose with its rotation evaluated once, for the many points of one evaluation of the
+/// equilibrium (the rotation's sines and cosines were most of the statics' time).
+#[derive(Clone, Debug)]
+pub(crate) struct PoseFrame {
+    pub pose: HullPose,
+    pub rotation: Rotation3<f64>,
+}
+
+impl PoseFrame {
+    pub fn new(pose: &HullPose) -> PoseFrame {
+        PoseFrame {
+            pose: *pose,
+            rotation: pose.rotation(),
+        }
+    }
+
+    /// [`HullPose::to_world`].
+    pub fn to_world(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, self.pose.clearance_m) + self.rotation * p
     }
 }
 
@@ -47,8 +69,17 @@ pub fn contact_angle(station: &Station, pose: &HullPose) -> Option<f64> {
 /// arm angle that puts the wheel centre one wheel radius above it (the support is below the
 /// ground for a wheel sunk into soil: [`crate::bekker_track`]).
 pub fn contact_angle_at(station: &Station, pose: &HullPose, support_z_m: f64) -> Option<f64> {
-    let r = pose.rotation();
-    let row = r.matrix().row(2);
+    contact_angle_in(station, &PoseFrame::new(pose), support_z_m)
+}
+
+/// [`contact_angle_at`] in a pose whose rotation is evaluated.
+pub(crate) fn contact_angle_in(
+    station: &Station,
+    frame: &PoseFrame,
+    support_z_m: f64,
+) -> Option<f64> {
+    let pose = &frame.pose;
+    let row = frame.rotation.matrix().row(2);
     let (r3x, r3y, r3z) = (row[0], row[1], row[2]);
     let b = station.arm.length_m;
     let d = station.arm.direction.sign();
