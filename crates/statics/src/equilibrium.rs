@@ -128,6 +128,26 @@ fn station_state(
     frame: &PoseFrame,
     support_z_m: f64,
 ) -> Result<StationState, StaticsError> {
+    let (beta, torque, load) = arm_angle_and_load(st, frame, support_z_m)?;
+    let wheel_centre = frame.to_world(&st.wheel_centre_m(beta));
+    let mut contact = wheel_centre;
+    contact.z -= st.wheel.radius_m;
+    Ok(StationState {
+        beta_rad: beta,
+        load_n: load,
+        spring_torque_nm: torque,
+        wheel_centre_m: wheel_centre,
+        contact_m: contact,
+    })
+}
+
+/// The arm angle at which the wheel touches the support, the unit's torque there and the wheel
+/// load, rad, N·m, N.
+fn arm_angle_and_load(
+    st: &Station,
+    frame: &PoseFrame,
+    support_z_m: f64,
+) -> Result<(f64, f64, f64), StaticsError> {
     let beta = contact_angle_in(st, frame, support_z_m).ok_or_else(|| {
         let pose = &frame.pose;
         StaticsError::CannotReachGround {
@@ -145,16 +165,7 @@ fn station_state(
     let dz_dbeta = st.arm.length_m * (frame.rotation * st.arm_direction_slope(beta)).z;
     let torque = st.spring.torque_nm(beta);
     let load = unsprung_at_wheel_n(st) - torque / dz_dbeta;
-    let wheel_centre = frame.to_world(&st.wheel_centre_m(beta));
-    let mut contact = wheel_centre;
-    contact.z -= st.wheel.radius_m;
-    Ok(StationState {
-        beta_rad: beta,
-        load_n: load,
-        spring_torque_nm: torque,
-        wheel_centre_m: wheel_centre,
-        contact_m: contact,
-    })
+    Ok((beta, torque, load))
 }
 
 impl StationState {
@@ -248,7 +259,7 @@ fn force_residual(v: &Vehicle, pose: &HullPose) -> Result<f64, StaticsError> {
     let w = weight_n(v);
     let mut f = -w;
     for st in &v.stations {
-        f += station_state(st, &frame, 0.0)?.load_n;
+        f += arm_angle_and_load(st, &frame, 0.0)?.2;
     }
     Ok(f / w)
 }
