@@ -301,6 +301,36 @@ values = [41000.0, 41250.0, 41500.0, 41750.0, 42000.0, 42250.0]
     assert_eq!(statuses, ["ok"; 6], "{table}");
 }
 
+/// The statics cases' files are not synced one by one, so after a power cut a file may be empty or
+/// short: a shard started again runs such a case again, and one whose file holds another case's
+/// result, and skips the rest.
+#[test]
+fn a_case_file_cut_short_or_of_another_case_runs_again() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = statics_sweep(tmp.path());
+    let dir = tmp.path().join("out");
+    let args = [
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    ok(&args, &[]);
+    let whole = merged_csv(&dir);
+    let case = |k: usize| dir.join("cases").join(format!("case-{k:06}.json"));
+    let full = std::fs::read(case(3)).unwrap();
+    std::fs::write(case(3), &full[..full.len() / 2]).unwrap();
+    std::fs::write(case(7), b"").unwrap();
+    std::fs::copy(case(8), case(9)).unwrap();
+    let out = ok(&args, &[]);
+    assert!(
+        out.contains("ran 3 cases (3 ok") && out.contains("skipped 57 done already"),
+        "{out}"
+    );
+    assert_eq!(std::fs::read(case(3)).unwrap(), full);
+    assert_eq!(merged_csv(&dir), whole);
+}
+
 #[test]
 fn bad_sweep_files_fail_before_any_case_runs() {
     let tmp = tempfile::tempdir().unwrap();

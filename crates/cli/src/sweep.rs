@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use serde::Serialize;
-use tracksim_record::atomic::write_whole;
+use tracksim_record::atomic::{write_whole, write_whole_unsynced};
 use tracksim_scene::Scene;
 use tracksim_sweep::edit::{self, KeyPath};
 use tracksim_sweep::results::{CaseHeader, CaseJson, Manifest, Parameters};
@@ -98,7 +98,9 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
     let todo: Vec<&Case> = mine
         .iter()
         .copied()
-        .filter(|c| !manifest.case_path(&dir, c.index).exists())
+        .filter(|c| {
+            !tracksim_sweep::results::case_is_done(&manifest.case_path(&dir, c.index), c.index)
+        })
         .collect();
     eprintln!(
         "sweep {}: {} cases ({} of {}), shard {shard}{}: {} cases, {} done already, {} to run with {} job{}",
@@ -409,8 +411,14 @@ impl Plan {
             }
         };
         let path = tracksim_sweep::results::case_path(dir, case.index, self.cases.len());
-        write_whole(&path, text.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))?;
+        // A statics case takes about 0.3 ms and a sync about 1 ms or more: those files are not
+        // synced one by one (a shard started again checks each file it finds: `case_is_done`).
+        if self.run.simulates() {
+            write_whole(&path, text.as_bytes())
+        } else {
+            write_whole_unsynced(&path, text.as_bytes())
+        }
+        .with_context(|| format!("writing {}", path.display()))?;
         if self.run.simulates() {
             eprintln!("case {}: {status} ({})", case.index, self.parameters(case));
         }

@@ -118,6 +118,17 @@ impl AtomicFile {
     /// Sync the file to disk and rename it onto its target (replacing any file there); returns
     /// the target. On an error the temporary file is deleted.
     pub fn persist(self) -> Result<PathBuf, AtomicWriteError> {
+        self.persist_with(true)
+    }
+
+    /// [`AtomicFile::persist`] without the sync: still whole or absent for a process that is
+    /// killed (the data is in the page cache before the rename), but a power cut may leave the
+    /// target empty or short. For many small files whose reader checks them (a sweep's cases).
+    pub fn persist_unsynced(self) -> Result<PathBuf, AtomicWriteError> {
+        self.persist_with(false)
+    }
+
+    fn persist_with(self, sync: bool) -> Result<PathBuf, AtomicWriteError> {
         let AtomicFile { inner, target } = self;
         let fail = |what, source| AtomicWriteError {
             file: target.clone(),
@@ -131,9 +142,11 @@ impl AtomicFile {
                 return Ok(target);
             }
         };
-        temp.as_file()
-            .sync_all()
-            .map_err(|e| fail("syncing to disk", e))?;
+        if sync {
+            temp.as_file()
+                .sync_all()
+                .map_err(|e| fail("syncing to disk", e))?;
+        }
         temp.persist(&target)
             .map_err(|e| fail("renaming into place", e.error))?;
         Ok(target)
@@ -174,6 +187,15 @@ impl Seek for AtomicFile {
 
 /// Write `bytes` to `path` whole or not at all.
 pub fn write_whole(path: impl AsRef<Path>, bytes: &[u8]) -> Result<(), AtomicWriteError> {
+    write_whole_with(path.as_ref(), bytes, true)
+}
+
+/// [`write_whole`] without syncing to disk ([`AtomicFile::persist_unsynced`]).
+pub fn write_whole_unsynced(path: impl AsRef<Path>, bytes: &[u8]) -> Result<(), AtomicWriteError> {
+    write_whole_with(path.as_ref(), bytes, false)
+}
+
+fn write_whole_with(path: &Path, bytes: &[u8], sync: bool) -> Result<(), AtomicWriteError> {
     let mut file = AtomicFile::create(path)?;
     if let Err(source) = file.write_all(bytes) {
         return Err(AtomicWriteError {
@@ -182,7 +204,7 @@ pub fn write_whole(path: impl AsRef<Path>, bytes: &[u8]) -> Result<(), AtomicWri
             source,
         });
     }
-    file.persist().map(|_| ())
+    file.persist_with(sync).map(|_| ())
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! The results folder: `sweep.json` (the plan: every case's parameters and the base scene's text)
 //! and `cases/case-NNNNNN.json`, one per case, written whole by the command line. A case whose file
-//! exists is done; a shard started again skips it.
+//! holds its whole result is done ([`case_is_done`]); a shard started again skips it.
 
 use std::path::{Path, PathBuf};
 
@@ -104,6 +104,19 @@ impl Manifest {
 pub fn case_path(dir: &Path, k: usize, cases: usize) -> PathBuf {
     let width = cases.saturating_sub(1).to_string().len().max(6);
     dir.join("cases").join(format!("case-{k:0width$}.json"))
+}
+
+/// Whether case `k`'s result at `path` is there whole: JSON whose `sweep_case.case` is `k`. A file
+/// cut short (a power cut after an unsynced write) or of another case is not, and runs again.
+pub fn case_is_done(path: &Path, k: usize) -> bool {
+    #[derive(Deserialize)]
+    struct Head {
+        sweep_case: CaseHeader,
+    }
+    std::fs::read(path)
+        .ok()
+        .and_then(|bytes| serde_json::from_slice::<Head>(&bytes).ok())
+        .is_some_and(|h| h.sweep_case.case == k)
 }
 
 /// The `sweep_case` object at the top of every case's JSON.
