@@ -73,7 +73,7 @@ struct Common {
     /// Allocation budget of a worker process, MiB.
     #[arg(long, default_value_t = 2048)]
     alloc_budget_mb: usize,
-    /// For the harness's own tests: input 0 misbehaves (`panic`, `abort`, `hang`, `alloc`)
+    /// For the harness's own tests: input 0 misbehaves (`panic`, `abort`, `hang`, `stall`, `alloc`)
     /// instead of running, so that the supervisor's detection of each is tested.
     #[arg(long, hide = true)]
     inject: Option<String>,
@@ -208,7 +208,12 @@ fn worker(c: &Common, from: u64, step: u64, to: u64) -> Result<()> {
                     }
                 }
                 Some("abort") => std::process::abort(),
+                // A hang that spins (caught by its CPU time) and one that blocks (by the wall
+                // time backstop).
                 Some("hang") => loop {
+                    std::hint::black_box(k);
+                },
+                Some("stall") => loop {
                     std::thread::sleep(Duration::from_secs(1));
                 },
                 Some("alloc") => {
@@ -254,6 +259,8 @@ struct Summary {
     first: u64,
     inputs: u64,
     complete: bool,
+    /// Every input below this one is done: where a stopped run goes on (`--first`).
+    resume_from: u64,
     corpus: Vec<String>,
     jobs: u64,
     time_limit_s: f64,
@@ -274,6 +281,36 @@ struct Worker {
     current: Option<u64>,
     next: u64,
     last_line: Instant,
+    /// The worker's CPU time when it started its current input, s.
+    cpu_at_start_s: Option<f64>,
+}
+
+/// A process's CPU time (user and system, all its threads), s, from `/proc/PID/stat` (in units of
+/// USER_HZ, 100 a second on Linux); `None` where there is no `/proc`.
+fn cpu_time_s(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // Fields after the command name in parentheses: state is field 3, utime 14, stime 15.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
+}
+
+impl Worker {
+    /// Whether the current input has used up the time limit: its CPU time where the system
+    /// reports it (so that a worker starved on a shared machine is not taken for a hang), or
+    /// else its wall time; and in any case ten times the limit in wall time (a worker that
+    /// blocks without using the CPU).
+    fn over_limit(&self, limit: Duration) -> bool {
+        let wall = self.last_line.elapsed();
+        if wall > 10 * limit {
+            return true;
+        }
+        match (self.cpu_at_start_s, cpu_time_s(self.child.id())) {
+            (Some(start), Some(now)) => now - start > limit.as_secs_f64(),
+            _ => wall > limit,
+        }
+    }
 }
 
 fn spawn(c: &Common, from: u64, step: u64, to: u64) -> Result<Worker> {
@@ -318,6 +355,7 @@ fn spawn(c: &Common, from: u64, step: u64, to: u64) -> Result<Worker> {
         current: None,
         next: from,
         last_line: Instant::now(),
+        cpu_at_start_s: None,
     })
 }
 
@@ -351,6 +389,7 @@ fn supervise(
         .with_context(|| format!("creating {}", out.display()))?;
     // The summary so far, written whole (a long run that is stopped keeps its count).
     let write_summary = |done: u64,
+                         resume_from: u64,
                          stages: &BTreeMap<String, u64>,
                          findings: &[Finding],
                          complete|
@@ -363,6 +402,7 @@ fn supervise(
             first,
             inputs: done,
             complete,
+            resume_from,
             corpus: corpus
                 .iter()
                 .map(|s| s.path.display().to_string())
@@ -404,7 +444,10 @@ fn supervise(
                     let (tag, k) = (parts.next(), parts.next().and_then(|k| k.parse().ok()));
                     let rest = parts.next().unwrap_or("").to_string();
                     match (tag, k) {
-                        (Some("start"), Some(k)) => w.current = Some(k),
+                        (Some("start"), Some(k)) => {
+                            w.current = Some(k);
+                            w.cpu_at_start_s = cpu_time_s(w.child.id());
+                        }
                         (Some("done"), Some(k)) => {
                             *stages
                                 .entry(rest.trim_matches('"').to_string())
@@ -424,11 +467,15 @@ fn supervise(
                 }
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     if let Some(k) = w.current
-                        && w.last_line.elapsed() > limit
+                        && w.over_limit(limit)
                     {
                         let _ = w.child.kill();
                         let _ = w.child.wait();
-                        findings.push(finding("hang", k, format!("no answer within {limit_s} s")));
+                        findings.push(finding(
+                            "hang",
+                            k,
+                            format!("no answer within {limit_s} s of CPU time"),
+                        ));
                         done += 1;
                         restart_from = Some(k + jobs);
                     }
@@ -483,10 +530,16 @@ fn supervise(
                 done as f64 / started.elapsed().as_secs_f64(),
                 findings.len()
             );
-            write_summary(done, &stages, &findings, false)?;
+            let resume_from = workers
+                .iter()
+                .flatten()
+                .map(|w| w.current.unwrap_or(w.next))
+                .min()
+                .unwrap_or(end);
+            write_summary(done, resume_from, &stages, &findings, false)?;
         }
     }
-    let summary = write_summary(done, &stages, &findings, true)?;
+    let summary = write_summary(done, end, &stages, &findings, true)?;
     for f in &summary.findings {
         let (_, text, _) = tracksim_fuzz::input(c.seed, f.input, &corpus, &donors);
         let path = out

@@ -1,6 +1,7 @@
 //! The fuzzer in CI (issue 22, item 1): a short run over the shipped scenes and test vehicles
 //! must find nothing, and the supervisor must catch each kind of finding it exists for (a panic,
-//! an abort, a hang past the time limit, an allocation past the budget), injected into input 0.
+//! an abort, a hang past the time limit — spinning, or blocked —, an allocation past the budget),
+//! injected into input 0.
 //! The long run is in docs/reliability.md.
 
 use std::path::{Path, PathBuf};
@@ -45,6 +46,7 @@ fn the_supervisor_catches_every_kind_of_finding_and_goes_on() {
         ("panic", "panic"),
         ("abort", "abort"),
         ("hang", "hang"),
+        ("stall", "hang"),
         ("alloc", "over_budget"),
     ] {
         let dir = tempfile::tempdir().unwrap();
