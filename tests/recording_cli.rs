@@ -176,7 +176,8 @@ fn ctrl_c_leaves_a_readable_recording_of_what_was_simulated() {
 /// series from the file's schema, and its last message is the settle JSON's track (the same
 /// state: the CLI records the settled state before it writes the report). Rerun's importer
 /// converts it: every numeric series field a Scalars column, the loads the settle JSON's, every
-/// body's transform and point cloud.
+/// body's transform and point cloud. Each station's recorded `statics_load_n`, read by both, is
+/// the statics with the track of `tracksim statics --json` (`load_with_track_n`).
 #[test]
 fn a_tracked_recording_carries_the_track_series() {
     let dir = tempfile::tempdir().unwrap();
@@ -229,11 +230,52 @@ fn a_tracked_recording_carries_the_track_series() {
         assert!((x - y).abs() <= 1e-9 * y.abs(), "{side}: {x} vs {y}");
     }
 
+    // The statics the recording plots the loads against: what `tracksim statics --json` solves
+    // for the scene with its track, per station `load_with_track_n` (an independent path: the
+    // statics command, not the recorder's caller). The solver is the same code, so 1e-9 relative
+    // only allows for the decimal round trip of the JSON.
+    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
+        .args(["statics", PAPER, "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let statics: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let expected: Vec<(String, f64)> = statics["stations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let side = if s["side"] == "left" { "L" } else { "R" };
+            let label = format!("{side}{}", s["index"]);
+            (
+                label,
+                s["load_with_track_n"].as_f64().expect("with the track"),
+            )
+        })
+        .collect();
+    assert_eq!(expected.len(), 14);
+    // The Python reader: the same in every /stations message (check_mcap.py checks), and these.
+    let recorded = &findings["statics_loads_n"];
+    for (label, y) in &expected {
+        let x = recorded[label]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{label}: {recorded}"));
+        assert!(
+            (x - y).abs() <= 1e-9 * y.abs(),
+            "{label}: recorded statics {x}, statics JSON {y}"
+        );
+    }
+
     let rerun = rerun_check(&mcap);
     let series = &rerun["series"];
     for (topic, field) in [
         ("/stations", ".stations[].load_n"),
         ("/stations", ".stations[].beta_deg"),
+        ("/stations", ".stations[].statics_load_n"),
         ("/hull", ".pitch_deg"),
         ("/ground", ".ground_reaction_n"),
         ("/track", ".left.tension_n[]"),
@@ -254,6 +296,18 @@ fn a_tracked_recording_carries_the_track_series() {
     for (x, s) in loads.iter().zip(settled) {
         let (x, y) = (x.as_f64().unwrap(), s["load_n"].as_f64().unwrap());
         assert!((x - y).abs() <= 1e-9 * y.abs(), "Rerun {x} vs settle {y}");
+    }
+    // And the statics beside them, in the stations' order.
+    let loads = series["/stations"]["last"][".stations[].statics_load_n"]
+        .as_array()
+        .unwrap();
+    assert_eq!(loads.len(), expected.len());
+    for (x, (label, y)) in loads.iter().zip(&expected) {
+        let x = x.as_f64().unwrap();
+        assert!(
+            (x - y).abs() <= 1e-9 * y.abs(),
+            "{label}: Rerun statics {x}, statics JSON {y}"
+        );
     }
     // Every body has its transform and its points; the ground plate is the extra entity.
     let bodies = report["bodies"].as_u64().unwrap();

@@ -6,7 +6,8 @@ the file: protobuf channels through `mcap-protobuf-support` (foxglove.SceneUpdat
 foxglove.FrameTransforms and the series: tracksim.Stations, tracksim.Hull, …, from the descriptors
 in the file), JSON channels (`/result`) through a JSON decoder that also checks each message
 against the required keys of its JSON schema. Then checks the topics, that the series are
-protobuf, the log times, the metadata and the run status.
+protobuf, the log times, the metadata, the run status, and that each station's `statics_load_n`
+is the same in every `/stations` message.
 
     python check_mcap.py RUN.mcap [--expect-status complete|interrupted] [--json]
 
@@ -101,6 +102,8 @@ def main():
     schemas = {}
     last_time = -1
     last = {}
+    # Each station's statics load (None: absent), the same in every /stations message.
+    statics = None
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[ProtobufDecoderFactory(), JsonDecoderFactory()])
         try:
@@ -126,6 +129,17 @@ def main():
                 counts[channel.topic] = counts.get(channel.topic, 0) + 1
                 schemas[channel.topic] = schema.name
                 last[channel.topic] = decoded
+                if channel.topic == "/stations":
+                    # (Recordings before the field have none: None for every station.)
+                    now = {s.label: (s.statics_load_n
+                                     if "statics_load_n" in s.DESCRIPTOR.fields_by_name
+                                     and s.HasField("statics_load_n") else None)
+                           for s in decoded.stations}
+                    if statics is None:
+                        statics = now
+                    elif now != statics:
+                        fail(f"/stations at {message.log_time} ns: statics_load_n {now}, "
+                             f"earlier {statics}: not the same in every message")
         except Exception as e:  # a message the schemas cannot decode
             fail(f"decoding failed: {type(e).__name__}: {e}")
         metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
@@ -170,6 +184,7 @@ def main():
         "status": status,
         "end_time_s": last_time * 1e-9,
         "final_loads_n": loads,
+        "statics_loads_n": statics,
         "tracksim_version": metadata["tracksim"].get("tracksim_version"),
     }
     if "/track" in last:

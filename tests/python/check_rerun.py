@@ -63,7 +63,9 @@ def leaves(message, prefix=""):
                     merged.nested_type.add().CopyFrom(n)
             yield from leaves(merged, path)
         elif field.type in NUMERIC:
-            yield path, "number"
+            # A proto3 `optional` field (`statics_load_n`, `idler_balance_tension_n`) may be
+            # absent from every message of a run.
+            yield path, "optional number" if field.proto3_optional else "number"
         elif field.type == STRING:
             yield path, "text"
         else:
@@ -156,7 +158,7 @@ def main():
                 if f"{name}: string" not in struct_type and f"{name}: non-null Utf8" not in struct_type:
                     fail(f"{topic}: text field {selector} is not a string column: {struct_type}")
                 continue
-            if kind != "number":
+            if kind not in ("number", "optional number"):
                 fail(f"{topic}: field {selector} of protobuf type {kind}")
             lens = DeriveLens(column, output_entity="/__check").to_component(
                 rr.Scalars.descriptor_scalars(), selector)
@@ -168,7 +170,7 @@ def main():
             value_type = str(values.type)
             if not any(t in value_type for t in ("double", "float", "int")):
                 fail(f"{topic}: {selector} gives {value_type}, not numbers")
-            if all(v.as_py() in (None, []) for v in values):
+            if kind == "number" and all(v.as_py() in (None, []) for v in values):
                 fail(f"{topic}: {selector} has no value in {first.num_rows} rows")
             plotted.append(selector)
         # The last message's values, as Rerun reads them (the last chunk's last row).

@@ -199,6 +199,7 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
     };
     let mut sim = Simulation::new(scene, &options)
         .with_context(|| format!("{}: building the simulation", scene.source.path))?;
+    let statics = analytic_statics(scene);
     let mcap = choices
         .mcap
         .clone()
@@ -210,6 +211,10 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
                 tracksim_record::Recorder::create(path, scene, options).with_context(|| {
                     format!("{}: recording to {}", scene.source.path, path.display())
                 })?;
+            // Each station's `statics_load_n`: the loads the settle JSON compares with.
+            if let Some(eq) = &statics {
+                r.set_statics_loads(eq.stations.iter().map(|s| s.load_n).collect())?;
+            }
             r.record(&sim)?;
             Some(r)
         }
@@ -260,13 +265,6 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
         }
         _ => None,
     };
-    // The analytic answer of the model simulated: with the track when it ran.
-    let statics = match &scene.track {
-        Some(t) => tracksim_statics::track::solve_with_track(&scene.vehicle, t)
-            .ok()
-            .map(|t| t.equilibrium),
-        None => tracksim_statics::solve(&scene.vehicle).ok(),
-    };
     let verdicts = expect::evaluate(scene, &report, statics.as_ref());
     let run = SimRun {
         report,
@@ -282,6 +280,19 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
         }
     }
     Ok(run)
+}
+
+/// The analytic answer of the model simulated, which the settle JSON (`analytic_load_n`), the
+/// table, the expectations and the recording (`statics_load_n`) compare with: the statics with
+/// the track when the track runs (their `load_n` is `load_with_track_n`), else the bare statics;
+/// on soil the same, on rigid ground. None when the statics have no answer for the scene.
+pub fn analytic_statics(scene: &Scene) -> Option<Equilibrium> {
+    match &scene.track {
+        Some(t) => tracksim_statics::track::solve_with_track(&scene.vehicle, t)
+            .ok()
+            .map(|t| t.equilibrium),
+        None => tracksim_statics::solve(&scene.vehicle).ok(),
+    }
 }
 
 /// `settle --json`: a contract read by other tools. Keys may be added, never removed.

@@ -9,7 +9,7 @@
 //! | `/scene` | protobuf `foxglove.SceneUpdate` | once, at the first record: one entity per body, `frame_locked`, in the frame named after the body; a ground plate in `world` |
 //! | `/bodies/<id>` | protobuf `foxglove.PointCloud` | once, at the first record: each `/scene` entity's outline as points in its frame, for Rerun ([`points`]) |
 //! | `/tf` | protobuf `foxglove.FrameTransforms` | at [`RecorderOptions::rate_hz`] (a run on its track: [`RecorderOptions::tracked_rate_hz`], 5 Hz): `world` → `hull` → `arm_L1` → `wheel_L1`, … |
-//! | `/stations` | protobuf `tracksim.Stations` | every step (a run on its track: 120 Hz): per station `load_n`, `beta_deg`, `spring_torque_nm`, … |
+//! | `/stations` | protobuf `tracksim.Stations` | every step (a run on its track: 120 Hz): per station `load_n`, `beta_deg`, `spring_torque_nm`, …, and the caller's statics load `statics_load_n` ([`Recorder::set_statics_loads`]) |
 //! | `/hull` | protobuf `tracksim.Hull` | every step: `clearance_m`, `height_m`, `pitch_deg`, `roll_deg`, `speed_mps`, … |
 //! | `/ground` | protobuf `tracksim.Ground` | every step: `ground_reaction_n`, `weight_n`, `reaction_error_rel` |
 //! | `/track` | protobuf `tracksim.Track` | at [`RecorderOptions::track_rate_hz`] (10 Hz), with a track: per side the pin tensions, shoe ground forces and pressures, tensioner force and travel |

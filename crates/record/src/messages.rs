@@ -90,6 +90,13 @@ pub struct StationSample {
     /// `bump`, `rebound` or `` (empty: off its stops).
     #[prost(string, tag = "8")]
     pub on_stop: String,
+    /// The analytic statics' load on this wheel, N, the same in every message, so that a plot
+    /// draws it beside `load_n`: what the settle JSON's `analytic_load_n` compares with (the
+    /// statics with the track on a run on its track, else the bare statics). Absent when the
+    /// statics have no answer for the scene (a proto3 `optional` field).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[prost(double, optional, tag = "9")]
+    pub statics_load_n: Option<f64>,
 }
 
 /// Every station, on [`TOPIC_STATIONS`].
@@ -264,7 +271,8 @@ impl ResultMsg {
 }
 
 impl StationsMsg {
-    /// The stations of `sim` now.
+    /// The stations of `sim` now, without their statics loads (the writer thread adds them:
+    /// [`StationsMsg::set_statics_loads`]).
     pub fn from_sim(sim: &Simulation) -> StationsMsg {
         StationsMsg {
             time_s: sim.time_s(),
@@ -280,8 +288,16 @@ impl StationsMsg {
                     spring_torque_nm: s.spring_torque_nm,
                     damping_torque_nm: s.damping_torque_nm,
                     on_stop: s.on_stop.unwrap_or("").to_string(),
+                    statics_load_n: None,
                 })
                 .collect(),
+        }
+    }
+
+    /// Give station `i` the statics load `loads_n[i]` (none past the end of `loads_n`).
+    pub fn set_statics_loads(&mut self, loads_n: &[f64]) {
+        for (i, s) in self.stations.iter_mut().enumerate() {
+            s.statics_load_n = loads_n.get(i).copied();
         }
     }
 }
@@ -387,16 +403,31 @@ mod tests {
     fn every_series_decodes_with_its_prost_mirror() {
         let set = round_trip(StationsMsg {
             time_s: 1.5,
-            stations: vec![StationSample {
-                label: "L3".into(),
-                side: "left".into(),
-                index: 3,
-                load_n: 4.0,
-                beta_deg: 5.0,
-                spring_torque_nm: 6.0,
-                damping_torque_nm: 7.0,
-                on_stop: "bump".into(),
-            }],
+            // The statics load present on one station, absent on the other.
+            stations: vec![
+                StationSample {
+                    label: "L3".into(),
+                    side: "left".into(),
+                    index: 3,
+                    load_n: 4.0,
+                    beta_deg: 5.0,
+                    spring_torque_nm: 6.0,
+                    damping_torque_nm: 7.0,
+                    on_stop: "bump".into(),
+                    statics_load_n: Some(9.0),
+                },
+                StationSample {
+                    label: "R3".into(),
+                    side: "right".into(),
+                    index: 3,
+                    load_n: 14.0,
+                    beta_deg: 15.0,
+                    spring_torque_nm: 16.0,
+                    damping_torque_nm: 17.0,
+                    on_stop: "".into(),
+                    statics_load_n: None,
+                },
+            ],
         });
         // The stations are a nested message, referred to by its relative name.
         let top = &set.file.last().unwrap().message_type[0];
@@ -408,6 +439,15 @@ mod tests {
             .iter()
             .find(|f| f.name() == "load_n");
         assert_eq!(load.unwrap().r#type(), Type::Double);
+        // The statics load is a proto3 `optional` double: present or absent per message.
+        let statics = top.nested_type[0]
+            .field
+            .iter()
+            .find(|f| f.name() == "statics_load_n")
+            .unwrap();
+        assert_eq!(statics.r#type(), Type::Double);
+        assert_eq!(statics.number(), 9);
+        assert_eq!(statics.proto3_optional, Some(true));
 
         round_trip(HullMsg {
             time_s: 1.0,

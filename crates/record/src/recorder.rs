@@ -285,6 +285,8 @@ enum Packet {
         names: Vec<String>,
         parents: Vec<Option<usize>>,
         track: bool,
+        /// The statics' load per station ([`Recorder::set_statics_loads`]).
+        statics_loads_n: Option<Vec<f64>>,
     },
     /// The plot series at one time.
     Series {
@@ -335,6 +337,8 @@ struct Sink {
     context: Arc<Context>,
     names: Vec<String>,
     parents: Vec<Option<usize>>,
+    /// The statics' load per station, written into every `/stations` message.
+    statics_loads_n: Option<Vec<f64>>,
     buf: Vec<u8>,
 }
 
@@ -371,7 +375,9 @@ impl Sink {
                 names,
                 parents,
                 track,
+                statics_loads_n,
             } => {
+                self.statics_loads_n = statics_loads_n;
                 if track {
                     self.track = Some(ProtoChannel::new(&self.context, file)?);
                 }
@@ -390,7 +396,11 @@ impl Sink {
             Packet::Series { ns, main, pad } => {
                 let buf = &mut self.buf;
                 if let Some(m) = main {
-                    let (stations, hull, ground) = *m;
+                    let (mut stations, hull, ground) = *m;
+                    // Filled in here, off the stepping thread.
+                    if let Some(loads) = &self.statics_loads_n {
+                        stations.set_statics_loads(loads);
+                    }
                     self.stations.log(&stations, ns, buf);
                     self.hull.log(&hull, ns, buf);
                     self.ground.log(&ground, ns, buf);
@@ -516,6 +526,8 @@ pub struct Recorder {
     run_info: BTreeMap<String, String>,
     scene_name: String,
     scene_file: String,
+    /// Handed to the writer thread at the start ([`Recorder::set_statics_loads`]).
+    statics_loads_n: Option<Vec<f64>>,
 }
 
 fn to_ns(t_s: f64) -> u64 {
@@ -600,8 +612,25 @@ impl Recorder {
             run_info: BTreeMap::new(),
             scene_name: scene.name.clone(),
             scene_file: scene.source.path.clone(),
+            statics_loads_n: None,
             temp_path,
         })
+    }
+
+    /// The analytic statics' wheel load per station, N, in the scene's order (left from the
+    /// front, then right), written as `statics_load_n` into every station of every `/stations`
+    /// message, so that a plot shows each wheel load beside its statics. The caller solves them
+    /// (this crate does not depend on the statics); without this call the field is absent.
+    /// Only before the first [`Recorder::record`]: later, an error.
+    pub fn set_statics_loads(&mut self, loads_n: Vec<f64>) -> Result<(), RecordError> {
+        if self.started {
+            return Err(RecordError::Invalid {
+                file: self.temp_path.clone(),
+                message: "the statics loads are set before the first record".into(),
+            });
+        }
+        self.statics_loads_n = Some(loads_n);
+        Ok(())
     }
 
     /// The final path of the recording.
@@ -741,12 +770,14 @@ impl Recorder {
         self.frames = Sampler::new(Some(self.options.frame_rate_hz(sim.has_track())));
         self.series = Sampler::new(self.options.series_rate(sim.has_track()));
         self.has_track = sim.has_track();
+        let statics_loads_n = self.statics_loads_n.take();
         self.send(Packet::Start {
             ns,
             scene: Box::new(geometry::scene_update(sim, ns)),
             names,
             parents,
             track: sim.has_track(),
+            statics_loads_n,
         })?;
         let info = &mut self.run_info;
         info.insert("start_time_s".into(), sim.time_s().to_string());
@@ -993,6 +1024,7 @@ fn open_sink(
         context,
         names: Vec::new(),
         parents: Vec::new(),
+        statics_loads_n: None,
         buf: Vec::with_capacity(4096),
     })
 }

@@ -343,3 +343,47 @@ fn decimated_series() {
     assert_eq!(count["/stations"], 31);
     assert_eq!(count["/tf"], 11);
 }
+
+/// The caller's statics loads are in every station of every `/stations` message (the values
+/// handed over: the recorder only copies them), absent past the end of the list given and in a
+/// recording without them; setting them after the first record is refused.
+#[test]
+fn statics_loads_are_in_every_stations_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = common::paper_scene();
+    let n = scene.vehicle.stations.len();
+    // One short of the stations: the last one has none.
+    let loads: Vec<f64> = (0..n - 1).map(|i| 1000.0 + i as f64).collect();
+    for given in [Some(loads.clone()), None] {
+        let path = dir.path().join("s.mcap");
+        let mut sim = Simulation::new(&scene, &SimOptions::default()).unwrap();
+        let mut rec = Recorder::create(&path, &scene, RecorderOptions::from_scene(&scene)).unwrap();
+        if let Some(l) = &given {
+            rec.set_statics_loads(l.clone()).unwrap();
+        }
+        rec.record(&sim).unwrap();
+        for _ in 0..10 {
+            sim.step().unwrap();
+            rec.record(&sim).unwrap();
+        }
+        let err = rec.set_statics_loads(loads.clone()).unwrap_err();
+        assert!(err.to_string().contains("before the first record"), "{err}");
+        rec.finish(&"ok").unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let mut messages = 0;
+        for msg in mcap::MessageStream::new(&bytes).unwrap() {
+            let msg = msg.unwrap();
+            if msg.channel.topic != "/stations" {
+                continue;
+            }
+            messages += 1;
+            let m: StationsMsg = series(&msg);
+            assert_eq!(m.stations.len(), n);
+            for (i, s) in m.stations.iter().enumerate() {
+                let want = given.as_ref().and_then(|l| l.get(i).copied());
+                assert_eq!(s.statics_load_n, want, "{} at {} s", s.label, m.time_s);
+            }
+        }
+        assert_eq!(messages, 11);
+    }
+}
