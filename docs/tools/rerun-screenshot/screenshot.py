@@ -4,8 +4,9 @@
 Converts RUN.mcap with Rerun's MCAP importer (application id `tracksim`, simulated time as the
 `message_log_time` duration timeline), writes the blueprint (`docs/rerun-blueprint.rbl` by
 default): the 3D view of the bodies (`/bodies/**` point clouds moved by `/tf`) beside time
-series of the wheel loads (`/stations` `.stations[].load_n`, one line per station), the hull
-pitch, the track's tensioner forces and top-strand tension (`/track`) and, with an instrumented
+series of the wheel loads against the statics (per side, over the last 10 s: each station's
+`.stations[i].load_n` as a thin line and its `.stations[i].statics_load_n` as a thicker, opaque
+flat line of the same colour), the hull pitch, the track's tensioner forces and top-strand tension (`/track`) and, with an instrumented
 pad, its pressure (`/pad` `.pressure_pa`). The series are plotted straight from the protobuf
 struct columns through component mappings with selectors: nothing is added to the recording.
 Then it opens both in a headless Rerun viewer (Vulkan through Mesa's lavapipe: `apt-get install
@@ -36,7 +37,11 @@ APP_ID = "tracksim"
 TIMELINE = "message_log_time"
 
 
-def series(entity, schema, selector, name):
+# One colour per station along a side (matplotlib's first six), the same in the Foxglove layout.
+PALETTE = [0x1F77B4, 0xFF7F0E, 0x2CA02C, 0xD62728, 0x9467BD, 0x8C564B]
+
+
+def series(entity, schema, selector, name, color=None, width=None):
     """A time-series line set of `selector` on the protobuf struct column of `entity`."""
     mapping = VisualizerComponentMapping(
         target="Scalars:scalars",
@@ -44,20 +49,43 @@ def series(entity, schema, selector, name):
         source_component=f"{schema}:message",
         selector=selector,
     )
-    return rr.SeriesLines(names=name).visualizer(mappings=[mapping])
+    return rr.SeriesLines(names=name, colors=color, widths=width).visualizer(mappings=[mapping])
 
 
-def blueprint(with_pad, with_track, hull, end_s):
-    """The layout; the 3D eye looks at `hull` (its position at the end) from the front left; the
-    plots show the whole run, 0 to `end_s`."""
+def loads_view(side, stations, end_s, window_s=10.0):
+    """One side's wheel loads against the statics over the last `window_s` of the run, as in the
+    Foxglove layout: per station (`stations`: its index in the message and its label) the
+    simulated load, thin and translucent, and over it the statics' load (`statics_load_n`, the
+    same in every message: a flat line), opaque and thicker, in the same colour (Rerun draws no
+    dashes). The y axis from 30 to 60 kN: the drive-over's loads, without the drop's spikes."""
+    loads, statics = [], []
+    for k, (i, label) in enumerate(stations):
+        rgb = PALETTE[k % len(PALETTE)]
+        loads.append(series("/stations", "tracksim.Stations", f".stations[{i}].load_n", label,
+                            color=(rgb << 8) | 0x90, width=1.0))
+        statics.append(series("/stations", "tracksim.Stations", f".stations[{i}].statics_load_n",
+                              f"{label} statics", color=(rgb << 8) | 0xFF, width=2.5))
+    last = rrb.TimeAxis(view_range=rr.TimeRange(
+        start=rr.TimeRangeBoundary.absolute(seconds=max(0.0, end_s - window_s)),
+        end=rr.TimeRangeBoundary.absolute(seconds=end_s)))
+    return rrb.TimeSeriesView(
+        axis_x=last, axis_y=rrb.ScalarAxis(range=(30e3, 60e3)),
+        name=f"{side} wheel loads (N), last {window_s:g} s, against the statics (flat lines)",
+        contents="/stations", overrides={"/stations": loads + statics})
+
+
+def blueprint(stations, with_pad, with_track, hull, end_s):
+    """The layout; `stations`: (side, label) of each station in the `/stations` message's order.
+    The 3D eye looks at `hull` (its position at the end) from the front left; the plots show the
+    whole run, 0 to `end_s`."""
     whole = rrb.TimeAxis(view_range=rr.TimeRange(start=rr.TimeRangeBoundary.absolute(seconds=0.0),
                                                  end=rr.TimeRangeBoundary.absolute(seconds=end_s)))
     plots = [
-        rrb.TimeSeriesView(
-            axis_x=whole,
-            name="Wheel loads (N)", contents="/stations",
-            overrides={"/stations": [series("/stations", "tracksim.Stations",
-                                            ".stations[].load_n", "load_n")]}),
+        loads_view(side.capitalize(),
+                   [(i, label) for i, (s, label) in enumerate(stations) if s == side], end_s)
+        for side in ("left", "right")
+    ]
+    plots += [
         rrb.TimeSeriesView(
             axis_x=whole,
             name="Hull pitch (deg, + nose down)", contents="/hull",
@@ -85,7 +113,8 @@ def blueprint(with_pad, with_track, hull, end_s):
                 eye_controls=rrb.EyeControls3D(
                     position=(hull[0] + 5.0, hull[1] + 6.0, hull[2] + 3.0),
                     look_target=(hull[0], hull[1], hull[2] - 0.3))),
-            rrb.Vertical(*plots),
+            # The two wheel-load plots taller than the others.
+            rrb.Vertical(*plots, row_shares=[3, 3] + [2] * (len(plots) - 2)),
             column_shares=[3, 2],
         ),
         rrb.TimePanel(state="collapsed"),
@@ -110,6 +139,10 @@ def main():
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
         hull = (0.0, 0.0, 0.0)
+        stations = []
+        for _, _, _, msg in reader.iter_decoded_messages(topics=["/stations"]):
+            stations = [(s.side, s.label) for s in msg.stations]
+            break
         for _, _, _, tf in reader.iter_decoded_messages(topics=["/tf"]):
             for t in tf.transforms:
                 if t.child_frame_id == "hull":
@@ -117,7 +150,7 @@ def main():
     topics = {c.topic for c in summary.channels.values()}
     end_ns = summary.statistics.message_end_time
 
-    bp = blueprint(with_pad="/pad" in topics, with_track="/track" in topics, hull=hull,
+    bp = blueprint(stations, with_pad="/pad" in topics, with_track="/track" in topics, hull=hull,
                    end_s=end_ns * 1e-9)
     bp.save(APP_ID, args.blueprint)
 
@@ -127,6 +160,9 @@ def main():
     subprocess.run([rerun_cli, "mcap", "convert", args.mcap, "-o", rrd, "--application-id",
                     APP_ID, "--timeline-type", "duration"], check=True, capture_output=True)
 
+    # The viewer is the venv's `rerun` too: spawn looks for it on PATH, which a venv python run
+    # by its path (as above) does not have.
+    os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
     viewer = rr.Viewer.spawn(headless=True, hide_welcome_screen=True, port=9877)
     try:
         # The blueprint first, in the background; then the recording, shown (the active one).
