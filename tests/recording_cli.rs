@@ -270,6 +270,19 @@ fn a_tracked_recording_carries_the_track_series() {
         );
     }
 
+    // The report compares with the same statics: the run was on its track.
+    let summary = tracksim_report::report(&mcap, dir.path().join("report")).unwrap();
+    assert_eq!(summary.stations.len(), expected.len());
+    for row in &summary.stations {
+        let y = expected.iter().find(|(l, _)| *l == row.label).unwrap().1;
+        let x = row.analytic_load_n.unwrap();
+        assert!(
+            (x - y).abs() <= 1e-9 * y.abs(),
+            "{}: the report's statics {x}, statics JSON {y}",
+            row.label
+        );
+    }
+
     let rerun = rerun_check(&mcap);
     let series = &rerun["series"];
     for (topic, field) in [

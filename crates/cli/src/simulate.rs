@@ -287,12 +287,7 @@ pub fn settle_scene(scene: &Scene, choices: &RunChoices) -> Result<SimRun> {
 /// the track when the track runs (their `load_n` is `load_with_track_n`), else the bare statics;
 /// on soil the same, on rigid ground. None when the statics have no answer for the scene.
 pub fn analytic_statics(scene: &Scene) -> Option<Equilibrium> {
-    match &scene.track {
-        Some(t) => tracksim_statics::track::solve_with_track(&scene.vehicle, t)
-            .ok()
-            .map(|t| t.equilibrium),
-        None => tracksim_statics::solve(&scene.vehicle).ok(),
-    }
+    tracksim_statics::solve_model(&scene.vehicle, scene.track.as_ref()).ok()
 }
 
 /// `settle --json`: a contract read by other tools. Keys may be added, never removed.

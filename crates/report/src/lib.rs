@@ -268,7 +268,12 @@ pub fn report_with(
         source,
     })?;
     let scene = rec.scene()?;
-    let statics = tracksim_statics::solve(&scene.vehicle).ok();
+    // The statics of the model the run simulated: on its track when it ran on it (a `/track`
+    // series), as the settle JSON and the recording's `statics_load_n`.
+    let on_track = rec.message_counts.get("/track").is_some_and(|&n| n > 0);
+    let statics =
+        tracksim_statics::solve_model(&scene.vehicle, scene.track.as_ref().filter(|_| on_track))
+            .ok();
     let rows = station_rows(&rec, &scene, statics.as_ref())?;
     let mut pictures = vec![
         out.join(WHEEL_LOADS_PNG),

@@ -31,6 +31,6 @@ pub use equilibrium::{Equilibrium, Residual, StationLoad, solve, station_load, s
 pub use error::StaticsError;
 pub use pose::{HullPose, contact_angle, contact_angle_at};
 pub use track::{
-    PerSideStrandTensions, StrandTensions, TrackEquilibrium, solve_with_track,
+    PerSideStrandTensions, StrandTensions, TrackEquilibrium, solve_model, solve_with_track,
     solve_with_track_tensions,
 };

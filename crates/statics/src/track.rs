@@ -188,6 +188,17 @@ pub struct TrackEquilibrium {
     pub closure_iterations: usize,
 }
 
+/// The analytic answer of the model a run simulates: the equilibrium on the track
+/// ([`solve_with_track`], whose `load_n` is the `load_with_track_n` of `statics --json`) when the
+/// vehicle runs on it, else on its road wheels ([`crate::solve`]). What the settle JSON, the
+/// recording's `statics_load_n` and the report compare the simulated loads with.
+pub fn solve_model(vehicle: &Vehicle, track: Option<&Track>) -> Result<Equilibrium, StaticsError> {
+    match track {
+        Some(t) => solve_with_track(vehicle, t).map(|t| t.equilibrium),
+        None => crate::solve(vehicle),
+    }
+}
+
 /// The vehicle's equilibrium on its tracks, each side's tension from its idler's balance on the
 /// tensioner. A fixed tensioner does not set the tension: use [`solve_with_track_tensions`].
 pub fn solve_with_track(
