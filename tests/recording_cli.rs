@@ -2,6 +2,8 @@
 //! reader (mcap + mcap-protobuf-support, installed by tests/python/run.sh into a venv), Ctrl-C
 //! leaving a readable file, and `tracksim report`.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
@@ -234,16 +236,7 @@ fn a_tracked_recording_carries_the_track_series() {
     // for the scene with its track, per station `load_with_track_n` (an independent path: the
     // statics command, not the recorder's caller). The solver is the same code, so 1e-9 relative
     // only allows for the decimal round trip of the JSON.
-    let out = Command::new(env!("CARGO_BIN_EXE_tracksim"))
-        .args(["statics", PAPER, "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let statics: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let statics = common::json(&["statics", PAPER, "--json"]);
     let expected: Vec<(String, f64)> = statics["stations"]
         .as_array()
         .unwrap()
