@@ -113,7 +113,9 @@ fn arm_past_its_stop() {
     assert_error(
         "stop",
         &replaced("bump_stop_deg = -20.0", "bump_stop_deg = 25.0"),
-        &["vehicle.left[0]", "bump stop", "21.69°"],
+        // Between the stops the bars carry only 85 % of the weight: the hull rests on its bump
+        // stops (the unconstrained solve would put L1 at 21.69°, past its stop).
+        &["vehicle.left[", "rests on its bump stop", "85.1 %"],
     );
 }
 
@@ -375,11 +377,11 @@ fn an_absurd_bar_diameter_names_the_key() {
 
 #[test]
 fn a_bar_too_soft_to_hold_the_hull_names_the_bump_stop() {
-    // The drop settle names the bump stop (the next test); so must check.
+    // The drop settle names the bump stop (crates/sim/tests/hybrid_statics.rs); so must check.
     assert_error(
         "soft_bar",
         &replaced("diameter_m = 0.058", "diameter_m = 0.02"),
-        &["vehicle.left[", "bump stop"],
+        &["rests on its bump stop", "cannot carry the weight"],
     );
 }
 

@@ -139,6 +139,39 @@ impl Vehicle {
         self.hull.mass_kg + self.unsprung_mass_kg()
     }
 
+    /// The wheelbase: the longitudinal span of the wheel centres with every arm midway between its
+    /// stops, m (one arm length when all wheels stand at one x). The length the statics scale pitch
+    /// moments by: a physical size of the running gear, never the hull's display box.
+    pub fn wheelbase_m(&self) -> f64 {
+        self.span_m(|s| {
+            s.wheel_centre_m(0.5 * (s.arm.bump_stop_rad + s.arm.rebound_stop_rad))
+                .x
+        })
+    }
+
+    /// The track width: the lateral span of the wheel centres, m (one arm length when all wheels
+    /// stand at one y). The length the statics scale roll moments by.
+    pub fn track_width_m(&self) -> f64 {
+        self.span_m(|s| s.wheel_y_m)
+    }
+
+    /// The span of `coordinate` over the stations, and at least the longest arm.
+    fn span_m(&self, coordinate: impl Fn(&Station) -> f64) -> f64 {
+        let (lo, hi) = self
+            .stations
+            .iter()
+            .map(coordinate)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            });
+        let arm = self
+            .stations
+            .iter()
+            .map(|s| s.arm.length_m)
+            .fold(0.0, f64::max);
+        (hi - lo).max(arm)
+    }
+
     /// Mass of arms and wheels, kg.
     pub fn unsprung_mass_kg(&self) -> f64 {
         self.stations

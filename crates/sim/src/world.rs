@@ -173,10 +173,10 @@ impl Simulation {
     fn apply_forces(&mut self) {
         let hull_rot = *self.world.bodies[self.hull.handle].rotation();
         let aids_on = self.aids.enabled;
-        let soil_dt = self
-            .terrain
-            .soil
-            .is_some()
+        // Over soil and on a track the wheel's support is not rigid ground (the soil's explicit
+        // force; light shoes that can unload under it): there the explicit dampers are capped at
+        // what stops the arm's own motion in one step (RoadStation::apply_torque).
+        let soil_dt = (self.terrain.soil.is_some() || !self.tracks.is_empty())
             .then_some(self.world.integration_parameters.dt);
         let mut hull_torque = Vector::ZERO;
         for s in &mut self.stations {

@@ -1514,8 +1514,8 @@ impl Problem<'_> {
         }
         let residual = Vector3::new(
             fz / weight,
-            m.x / (weight * v.hull.size_m.y),
-            m.y / (weight * v.hull.size_m.x),
+            m.x / (weight * v.track_width_m()),
+            m.y / (weight * v.wheelbase_m()),
         );
         if !residual.iter().all(|r| r.is_finite()) {
             return Err(invalid("the hull's balance became non-finite"));

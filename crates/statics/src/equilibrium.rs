@@ -31,14 +31,15 @@ pub struct StationLoad {
     pub strut_travel_m: Option<f64>,
 }
 
-/// Relative residuals of the equilibrium: force over weight, moments over weight × hull length/width.
+/// Relative residuals of the equilibrium: force over weight, moments over weight × the running
+/// gear's track width and wheelbase ([`Vehicle::track_width_m`], [`Vehicle::wheelbase_m`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Residual {
     /// `(ΣQ − W)/W`.
     pub force_rel: f64,
-    /// Roll moment about the vehicle's centre of gravity over `W·hull width`.
+    /// Roll moment about the vehicle's centre of gravity over `W·track width`.
     pub roll_moment_rel: f64,
-    /// Pitch moment about the vehicle's centre of gravity over `W·hull length`.
+    /// Pitch moment about the vehicle's centre of gravity over `W·wheelbase`.
     pub pitch_moment_rel: f64,
 }
 
@@ -242,8 +243,8 @@ fn evaluate(v: &Vehicle, pose: &HullPose) -> Result<Evaluation, StaticsError> {
     Ok(Evaluation {
         residual: Vector3::new(
             f / w,
-            mx / (w * v.hull.size_m.y),
-            my / (w * v.hull.size_m.x),
+            mx / (w * v.track_width_m()),
+            my / (w * v.wheelbase_m()),
         ),
         frame,
         states,
@@ -320,7 +321,18 @@ pub(crate) fn newton<E: PoseResidual>(
     let mut eval = evaluate(&pose_of(&x))?;
     let mut iterations = 0;
     let steps = [1e-6, 1e-7, 1e-7];
-    while eval.residual().amax() > tolerance {
+    // Converged only when every residual is finite and within the tolerance: a NaN never passes.
+    let converged = |r: Vector3<f64>| r.iter().all(|v| v.abs() <= tolerance);
+    while !converged(eval.residual()) {
+        if !eval.residual().iter().all(|v| v.is_finite()) {
+            return Err(StaticsError::NoEquilibrium(format!(
+                "the equilibrium equations are not finite at clearance {:.4} m, pitch {:.3}°, roll {:.3}° (residual {:?})",
+                x[0],
+                x[1].to_degrees(),
+                x[2].to_degrees(),
+                eval.residual().as_slice()
+            )));
+        }
         if iterations == MAX_ITERATIONS {
             return Err(StaticsError::Diverged {
                 iterations,
@@ -347,6 +359,7 @@ pub(crate) fn newton<E: PoseResidual>(
         loop {
             let trial = x + alpha * dx;
             if let Ok(e) = evaluate(&pose_of(&trial))
+                && e.residual().iter().all(|v| v.is_finite())
                 && e.residual().norm() < (1.0 - 1e-4 * alpha) * norm0
             {
                 x = trial;
@@ -454,7 +467,54 @@ fn initial_clearance(v: &Vehicle) -> Result<f64, StaticsError> {
             detail: "no hull height lets every wheel touch level ground: pivot heights and arm lengths do not overlap".into(),
         });
     }
-    let force = |c: f64| force_residual(v, &HullPose::level(c));
+    // Past a strut's gas volume its force is infinite (the hull is too low): the bracket then
+    // moves up, so it stays where every unit's law holds. A NaN would steer it blindly: an error.
+    let force = |c: f64| -> Result<f64, StaticsError> {
+        let f = force_residual(v, &HullPose::level(c))?;
+        if f.is_nan() {
+            return Err(StaticsError::NoEquilibrium(format!(
+                "the wheel loads are not finite with the hull level at clearance {c:.4} m"
+            )));
+        }
+        Ok(f)
+    };
+    // Inside the reach, the range where every arm lies between its stops (level hull: the wheel
+    // centre at `pivot_z − b·sin β` stands at the wheel radius): the physical domain, when the
+    // stops leave one in common. The springs must carry the weight inside it, or an arm rests on
+    // a stop; the station named is the one that reaches that stop first.
+    let at_stop =
+        |st: &Station, beta: f64| st.wheel.radius_m - st.pivot_m.z + st.arm.length_m * beta.sin();
+    let first_bump = v
+        .stations
+        .iter()
+        .max_by(|a, b| at_stop(a, a.arm.bump_stop_rad).total_cmp(&at_stop(b, b.arm.bump_stop_rad)))
+        .expect("stations");
+    let first_rebound = v
+        .stations
+        .iter()
+        .min_by(|a, b| {
+            at_stop(a, a.arm.rebound_stop_rad).total_cmp(&at_stop(b, b.arm.rebound_stop_rad))
+        })
+        .expect("stations");
+    let stop_lo = lo.max(at_stop(first_bump, first_bump.arm.bump_stop_rad));
+    let stop_hi = hi.min(at_stop(first_rebound, first_rebound.arm.rebound_stop_rad));
+    if stop_lo < stop_hi {
+        let on_stop = |st: &Station, stop, f: f64| StaticsError::SpringsOnStops {
+            station: st.label(),
+            key: st.key.clone(),
+            stop,
+            carried_rel: 1.0 + f,
+        };
+        let f_lo = force(stop_lo)?;
+        if f_lo < 0.0 {
+            return Err(on_stop(first_bump, "bump", f_lo));
+        }
+        let f_hi = force(stop_hi)?;
+        if f_hi > 0.0 {
+            return Err(on_stop(first_rebound, "rebound", f_hi));
+        }
+        (lo, hi) = (stop_lo, stop_hi);
+    }
     let (f_lo, f_hi) = (force(lo)?, force(hi)?);
     if f_lo < 0.0 {
         return Err(StaticsError::NoEquilibrium(format!(
@@ -480,4 +540,37 @@ fn initial_clearance(v: &Vehicle) -> Result<f64, StaticsError> {
         }
     }
     Ok(0.5 * (lo + hi))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Fixed(Vector3<f64>);
+
+    impl PoseResidual for Fixed {
+        fn residual(&self) -> Vector3<f64> {
+            self.0
+        }
+    }
+
+    #[test]
+    fn a_nan_residual_never_counts_as_converged() {
+        // `NaN > tolerance` is false: the old loop test took a NaN residual for a solution.
+        for r in [
+            Vector3::new(f64::NAN, 0.0, 0.0),
+            Vector3::new(0.0, f64::NAN, 0.0),
+            Vector3::new(0.0, 0.0, f64::INFINITY),
+        ] {
+            let out = newton(Vector3::new(0.5, 0.0, 0.0), 1e-13, "singular", |_| {
+                Ok(Fixed(r))
+            });
+            assert!(out.is_err(), "residual {r:?} was accepted");
+        }
+        // A zero residual is converged at once, with no iteration.
+        let out = newton(Vector3::new(0.5, 0.0, 0.0), 1e-13, "singular", |_| {
+            Ok(Fixed(Vector3::zeros()))
+        });
+        assert_eq!(out.map(|(_, _, it)| it).ok(), Some(0));
+    }
 }

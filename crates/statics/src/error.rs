@@ -46,6 +46,20 @@ pub enum StaticsError {
         /// Available, m.
         max_travel_m: f64,
     },
+    /// The springs cannot hold the level hull between the arms' stops: even with the arms on
+    /// their bump stops they carry less than the weight (`stop = "bump"`), or with the arms on
+    /// their rebound stops they still push more (`stop = "rebound"`). The station named is the
+    /// first to reach that stop.
+    SpringsOnStops {
+        /// `L3`.
+        station: String,
+        /// `vehicle.left[2]`.
+        key: String,
+        /// `bump` or `rebound`.
+        stop: &'static str,
+        /// The wheel loads' sum over the weight there.
+        carried_rel: f64,
+    },
     /// The suspension as a whole cannot carry the vehicle.
     NoEquilibrium(String),
     /// Newton's method did not converge.
@@ -98,6 +112,26 @@ impl fmt::Display for StaticsError {
             } => write!(
                 f,
                 "station {station} ({key}): the hydrogas strut bottoms out (travel {travel_m:.4} m of {max_travel_m:.4} m)"
+            ),
+            StaticsError::SpringsOnStops {
+                station,
+                key,
+                stop: "bump",
+                carried_rel,
+            } => write!(
+                f,
+                "station {station} ({key}): the arm rests on its bump stop: the springs cannot carry the weight (with the hull as low as the bump stops allow, the wheels carry only {:.1} % of it)",
+                100.0 * carried_rel
+            ),
+            StaticsError::SpringsOnStops {
+                station,
+                key,
+                stop,
+                carried_rel,
+            } => write!(
+                f,
+                "station {station} ({key}): the arm rests on its {stop} stop: the springs lift the vehicle (with the hull as high as the {stop} stops allow, the wheels still push {:.1} % of the weight)",
+                100.0 * carried_rel
             ),
             StaticsError::NoEquilibrium(why) => write!(f, "no static equilibrium: {why}"),
             StaticsError::Diverged {

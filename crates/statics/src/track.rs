@@ -1099,8 +1099,8 @@ impl Balance {
         }
         let residual = Vector3::new(
             fz / weight,
-            m.x / (weight * v.hull.size_m.y),
-            m.y / (weight * v.hull.size_m.x),
+            m.x / (weight * v.track_width_m()),
+            m.y / (weight * v.wheelbase_m()),
         );
         (residual, cg)
     }

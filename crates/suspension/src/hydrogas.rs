@@ -43,9 +43,14 @@ impl HydrogasStrut {
         travel_m >= 0.98 * self.max_travel_m()
     }
 
-    /// Gas pressure at travel `s`, Pa absolute.
+    /// Gas pressure at travel `s`, Pa absolute: infinite at and past [`Self::max_travel_m`], where
+    /// the polytropic law has no meaning (the gas cannot be compressed to nothing), so that no
+    /// solver finds a false equilibrium there.
     pub fn pressure_pa(&self, travel_m: f64) -> f64 {
         let v = self.gas_volume_at_m3(travel_m);
+        if v <= 0.0 {
+            return f64::INFINITY;
+        }
         self.charge_pressure_pa * (self.gas_volume_m3 / v).powf(self.polytropic_index)
     }
 
@@ -54,9 +59,12 @@ impl HydrogasStrut {
         self.piston_area_m2 * (self.pressure_pa(travel_m) - self.atmospheric_pressure_pa)
     }
 
-    /// `dF/ds`, N/m.
+    /// `dF/ds`, N/m (infinite where the gas volume is used up).
     pub fn force_slope_n_per_m(&self, travel_m: f64) -> f64 {
         let v = self.gas_volume_at_m3(travel_m);
+        if v <= 0.0 {
+            return f64::INFINITY;
+        }
         self.piston_area_m2
             * self.pressure_pa(travel_m)
             * self.polytropic_index
@@ -128,6 +136,23 @@ mod tests {
         };
         let half = iso.max_travel_m() / 2.0;
         assert!((iso.pressure_pa(half) - 1.0e7).abs() < 1e-3);
+    }
+
+    #[test]
+    fn the_pressure_has_no_finite_value_once_the_gas_is_used_up() {
+        let s = strut();
+        let max = s.max_travel_m();
+        // Just inside, Boyle–polytropic: p0·(V0/V)^γ with V = V0/1000 is finite and huge.
+        let inside = s.pressure_pa(max * 0.999);
+        let expected = s.charge_pressure_pa * 1000f64.powf(s.polytropic_index);
+        assert!(
+            ((inside - expected) / expected).abs() < 1e-6,
+            "{inside} vs {expected}"
+        );
+        for travel in [max, 1.5 * max, 10.0 * max] {
+            assert_eq!(s.pressure_pa(travel), f64::INFINITY, "travel {travel}");
+            assert_eq!(s.force_slope_n_per_m(travel), f64::INFINITY);
+        }
     }
 
     #[test]
