@@ -134,6 +134,9 @@ pub struct NodeState {
     pub shear_stress_pa: f64,
     /// Whether a body loads the node this step.
     pub in_contact: bool,
+    /// Vertical load the node carries this step, N: its pressure on each body over the share of
+    /// the cell that body covers.
+    pub load_n: f64,
 }
 
 /// One body's request to the grid for a step.
@@ -228,7 +231,16 @@ pub struct SoilGrid {
     nodes: Vec<NodeState>,
     // Step scratch, sized to the grid and reset only where touched.
     hit_body: Vec<u32>,
+    /// Per node, the body that sheared it last (`NONE`: none since its last release to another).
+    shear_body: Vec<u32>,
     hit_pen: Vec<f64>,
+    /// Per node, the share of its cell the deepest body covers.
+    hit_share: Vec<f64>,
+    /// Per node, the second deepest body that reaches it (`NONE`: none), its penetration and
+    /// share: two neighbouring pads can each cover part of a cell.
+    hit2_body: Vec<u32>,
+    hit2_pen: Vec<f64>,
+    hit2_share: Vec<f64>,
     label: Vec<u32>,
     hits: Vec<u32>,
     /// `(ix, iy)` of each of `hits`, so that no step divides a node index by the row length.
@@ -239,8 +251,9 @@ pub struct SoilGrid {
     hull: Vec<(f64, f64)>,
     patches: Vec<ContactPatch>,
     contacts: Vec<NodeContact>,
-    /// The step's hits (indices into `hits`) grouped by body, and each body's next slot in it.
-    hits_by_body: Vec<u32>,
+    /// The step's loads, `(index into hits, second body)`, grouped by body, and each body's
+    /// next slot in it.
+    hits_by_body: Vec<(u32, bool)>,
     body_next: Vec<usize>,
     /// The patch of each of the last step's hits, in their order.
     prev_hit_labels: Vec<u32>,
@@ -310,7 +323,12 @@ impl SoilGrid {
             dy: ly / ny as f64,
             nodes: vec![NodeState::default(); n],
             hit_body: vec![NONE; n],
+            shear_body: vec![NONE; n],
             hit_pen: vec![0.0; n],
+            hit_share: vec![0.0; n],
+            hit2_body: vec![NONE; n],
+            hit2_pen: vec![0.0; n],
+            hit2_share: vec![0.0; n],
             label: vec![NONE; n],
             hits: Vec::new(),
             hit_cells: Vec::new(),
@@ -448,7 +466,7 @@ impl SoilGrid {
     }
     /// Total vertical force the soil carried in the last step, N.
     pub fn total_normal_force_n(&self) -> f64 {
-        self.nodes.iter().map(|n| n.pressure_pa).sum::<f64>() * self.cell_area_m2()
+        self.nodes.iter().map(|n| n.load_n).sum::<f64>()
     }
     /// How the load the soil carried in the last step divides between the nodes on their virgin
     /// loading branch and the nodes on their elastic unloading–reloading branch (below their
@@ -457,13 +475,19 @@ impl SoilGrid {
         let area = self.cell_area_m2();
         let mut b = BranchLoads::default();
         for n in self.nodes.iter().filter(|n| n.in_contact) {
-            let load = n.pressure_pa * area;
+            let load = n.load_n;
             b.total_n += load;
             // A node at its memory is on the loading branch; one held below it carries less than
-            // the pressure its memory holds (`BRANCH_TOL_REL` absorbs rounding at rest).
+            // the pressure its memory holds (`BRANCH_TOL_REL` absorbs rounding at rest). The
+            // excess counts over the share of the cell that is loaded.
             if n.pressure_pa < (1.0 - BRANCH_TOL_REL) * n.yield_pressure_pa {
+                let share = if n.pressure_pa > 0.0 {
+                    load / (n.pressure_pa * area)
+                } else {
+                    0.0
+                };
                 b.unloading_n += load;
-                b.memory_excess_n += (n.yield_pressure_pa - n.pressure_pa) * area;
+                b.memory_excess_n += (n.yield_pressure_pa - n.pressure_pa) * area * share;
             }
         }
         b
@@ -528,7 +552,10 @@ impl SoilGrid {
     /// - shear: `j` from the slip velocity (see [`ShearRule`]), `τ = (c + p·tan φ)(1 − e^(−|j|/K))`
     ///   opposing the slip.
     ///
-    /// Nodes no longer loaded spring back to their rut and start their next contact with `j = 0`.
+    /// A node whose cell a body's edge covers in part ([`ContactShape::bottom_z_covered`]) loads
+    /// that body by its share; a second body may bear on the part of the cell the deepest does
+    /// not cover (two neighbouring pads). Nodes no longer loaded spring back to their rut; a node
+    /// keeps its `j` for the body that sheared it, and starts from `j = 0` under another.
     pub fn step(&mut self, dt: f64, bodies: &[BodyQuery<'_>]) -> &[BodyForce] {
         self.steps += 1;
 
@@ -536,31 +563,47 @@ impl SoilGrid {
         self.hits.clear();
         self.hit_cells.clear();
         let surface = self.options.surface_z_m;
+        let half_cell = (0.5 * self.dx, 0.5 * self.dy);
         for (bi, q) in bodies.iter().enumerate() {
-            let Some((ix0, ix1, iy0, iy1)) = self.index_range(&q.shape.xy_bounds_below(surface))
-            else {
+            // Half a cell beyond the shape: a node its edge covers in part.
+            let mut range = q.shape.xy_bounds_below(surface);
+            range.x_min -= half_cell.0;
+            range.x_max += half_cell.0;
+            range.y_min -= half_cell.1;
+            range.y_max += half_cell.1;
+            let Some((ix0, ix1, iy0, iy1)) = self.index_range(&range) else {
                 continue;
             };
             for iy in iy0..=iy1 {
                 let y = self.y_min + (iy as f64 + 0.5) * self.dy;
                 for ix in ix0..=ix1 {
                     let x = self.x_min + (ix as f64 + 0.5) * self.dx;
-                    let Some(zb) = q.shape.bottom_z(x, y) else {
+                    let Some((zb, share)) = q.shape.bottom_z_covered(x, y, half_cell) else {
                         continue;
                     };
                     let pen = surface - zb;
                     let i = iy * self.nx + ix;
-                    if pen <= self.nodes[i].plastic_sinkage_m {
+                    if pen <= self.nodes[i].plastic_sinkage_m || share <= 0.0 {
                         continue;
                     }
+                    let bi = bi as u32;
                     if self.hit_body[i] == NONE {
                         self.hits.push(i as u32);
                         self.hit_cells.push((ix as u32, iy as u32));
-                        self.hit_body[i] = bi as u32;
+                        self.hit_body[i] = bi;
                         self.hit_pen[i] = pen;
+                        self.hit_share[i] = share;
                     } else if pen > self.hit_pen[i] {
-                        self.hit_body[i] = bi as u32;
+                        self.hit2_body[i] = self.hit_body[i];
+                        self.hit2_pen[i] = self.hit_pen[i];
+                        self.hit2_share[i] = self.hit_share[i];
+                        self.hit_body[i] = bi;
                         self.hit_pen[i] = pen;
+                        self.hit_share[i] = share;
+                    } else if self.hit2_body[i] == NONE || pen > self.hit2_pen[i] {
+                        self.hit2_body[i] = bi;
+                        self.hit2_pen[i] = pen;
+                        self.hit2_share[i] = share;
                     }
                 }
             }
@@ -585,7 +628,17 @@ impl SoilGrid {
         self.bodies.clear();
         self.bodies.resize(bodies.len(), BodyForce::default());
         for &hi in &self.hits {
-            self.bodies[self.hit_body[hi as usize] as usize].node_count += 1;
+            let i = hi as usize;
+            self.bodies[self.hit_body[i] as usize].node_count += 1;
+            // Where the two overlap in plan the deeper bears; the other, its part outside.
+            if self.hit2_body[i] != NONE {
+                self.hit2_share[i] = self.hit2_share[i].min(1.0 - self.hit_share[i]);
+                if self.hit2_share[i] > 0.0 {
+                    self.bodies[self.hit2_body[i] as usize].node_count += 1;
+                } else {
+                    self.hit2_body[i] = NONE;
+                }
+            }
         }
         self.body_next.clear();
         let mut start = 0;
@@ -595,37 +648,60 @@ impl SoilGrid {
             start += bf.node_count;
         }
         self.hits_by_body.clear();
-        self.hits_by_body.resize(self.hits.len(), 0);
+        self.hits_by_body.resize(start, (0, false));
         for (k, &hi) in self.hits.iter().enumerate() {
-            let slot = &mut self.body_next[self.hit_body[hi as usize] as usize];
-            self.hits_by_body[*slot] = k as u32;
+            let i = hi as usize;
+            let slot = &mut self.body_next[self.hit_body[i] as usize];
+            self.hits_by_body[*slot] = (k as u32, false);
             *slot += 1;
+            if self.hit2_body[i] != NONE {
+                let slot = &mut self.body_next[self.hit2_body[i] as usize];
+                self.hits_by_body[*slot] = (k as u32, true);
+                *slot += 1;
+            }
         }
         self.contacts.clear();
         let s = &self.soil;
         let ke = s.unloading_stiffness_pa_per_m;
         let cell = self.dx * self.dy;
-        for &k in &self.hits_by_body {
-            let i = self.hits[k as usize] as usize;
-            let (ix, iy) = self.hit_cells[k as usize];
-            let bi = self.hit_body[i] as usize;
+        // The memory follows the deepest body at each node (plastic loading beyond it).
+        for &hi in &self.hits {
+            let i = hi as usize;
             let z = self.hit_pen[i];
-            let b = self.patches[self.label[i] as usize].bekker_width_m;
             let n = &mut self.nodes[i];
-            let mut p = if z > n.memory_sinkage_m {
+            if z > n.memory_sinkage_m {
+                let b = self.patches[self.label[i] as usize].bekker_width_m;
                 let p = s.bekker_pressure_pa(b, z);
                 n.memory_sinkage_m = z;
                 n.yield_pressure_pa = p;
                 n.plastic_sinkage_m = (z - p / ke).max(0.0);
-                p
+            }
+            n.load_n = 0.0;
+        }
+        for &(k, second) in &self.hits_by_body {
+            let i = self.hits[k as usize] as usize;
+            let (ix, iy) = self.hit_cells[k as usize];
+            let (bi, z) = if second {
+                (self.hit2_body[i] as usize, self.hit2_pen[i])
             } else {
-                let span = n.memory_sinkage_m - n.plastic_sinkage_m;
-                if span > 0.0 {
-                    n.yield_pressure_pa * (z - n.plastic_sinkage_m) / span
-                } else {
-                    ke * (z - n.plastic_sinkage_m)
-                }
+                (self.hit_body[i] as usize, self.hit_pen[i])
             };
+            let share = if second {
+                self.hit2_share[i]
+            } else {
+                self.hit_share[i]
+            };
+            let n = &mut self.nodes[i];
+            // On the line through (z_p, 0) and (z_m, p_m): at the memory, its pressure.
+            let span = n.memory_sinkage_m - n.plastic_sinkage_m;
+            let mut p = if z >= n.memory_sinkage_m {
+                n.yield_pressure_pa
+            } else if span > 0.0 {
+                n.yield_pressure_pa * (z - n.plastic_sinkage_m) / span
+            } else {
+                ke * (z - n.plastic_sinkage_m)
+            }
+            .max(0.0);
             let x = self.x_min + (ix as f64 + 0.5) * self.dx;
             let y = self.y_min + (iy as f64 + 0.5) * self.dy;
             let point = Point3::new(x, y, surface - z);
@@ -633,13 +709,22 @@ impl SoilGrid {
             let v = q.motion.velocity_at(&point);
             p = (p - s.damping_pa_s_per_m * v.z).max(0.0);
 
-            // Shear.
+            // Shear: the deepest body's slip moves the node's `j`; a node the body left and comes
+            // back to keeps the shear it had from that body.
             let vt = Vector2::new(v.x, v.y);
             let tau_max = s.cohesion_pa + p * self.tan_phi;
+            if !second {
+                if !n.in_contact && self.shear_body[i] != bi as u32 {
+                    n.shear_displacement_m = [0.0, 0.0];
+                }
+                self.shear_body[i] = bi as u32;
+            }
             let (jm, dir) = match self.options.shear {
                 ShearRule::Scm => {
                     let speed = vt.norm();
-                    n.shear_displacement_m[0] += speed * dt;
+                    if !second {
+                        n.shear_displacement_m[0] += speed * dt;
+                    }
                     let dir = if speed > 0.0 {
                         -vt / speed
                     } else {
@@ -648,14 +733,17 @@ impl SoilGrid {
                     (n.shear_displacement_m[0], dir)
                 }
                 ShearRule::Vector { cap_over_k } => {
-                    let mut j = Vector2::from(n.shear_displacement_m) + vt * dt;
-                    let cap = cap_over_k * s.janosi_k_m;
-                    let mut len = j.norm();
-                    if len > cap && cap > 0.0 {
-                        j *= cap / len;
-                        len = j.norm();
+                    let mut j = Vector2::from(n.shear_displacement_m);
+                    if !second {
+                        j += vt * dt;
+                        let cap = cap_over_k * s.janosi_k_m;
+                        let len = j.norm();
+                        if len > cap && cap > 0.0 {
+                            j *= cap / len;
+                        }
+                        n.shear_displacement_m = [j.x, j.y];
                     }
-                    n.shear_displacement_m = [j.x, j.y];
+                    let len = j.norm();
                     let dir = if len > 0.0 {
                         -j / len
                     } else {
@@ -671,17 +759,21 @@ impl SoilGrid {
             } else {
                 0.0
             };
-            n.sinkage_m = z;
-            n.pressure_pa = p;
-            n.shear_stress_pa = tau;
-            n.in_contact = true;
+            if !second {
+                n.sinkage_m = z;
+                n.pressure_pa = p;
+                n.shear_stress_pa = tau;
+                n.in_contact = true;
+            }
 
-            let force = Vector3::new(tau * dir.x, tau * dir.y, p) * cell;
+            let force = Vector3::new(tau * dir.x, tau * dir.y, p) * (cell * share);
+            n.load_n += force.z;
             let bf = &mut self.bodies[bi];
             bf.force += force;
             bf.moment += (point - q.motion.point).cross(&force);
             bf.max_sinkage_m = bf.max_sinkage_m.max(z);
-            bf.mean_sinkage_m += z;
+            bf.mean_sinkage_m += z * share;
+            bf.contact_area_m2 += cell * share;
             bf.peak_pressure_pa = bf.peak_pressure_pa.max(p);
             self.contacts.push(NodeContact {
                 body: bi,
@@ -695,9 +787,8 @@ impl SoilGrid {
         }
 
         for bf in &mut self.bodies {
-            bf.contact_area_m2 = bf.node_count as f64 * cell;
-            if bf.node_count > 0 {
-                bf.mean_sinkage_m /= bf.node_count as f64;
+            if bf.contact_area_m2 > 0.0 {
+                bf.mean_sinkage_m *= cell / bf.contact_area_m2;
             }
         }
 
@@ -711,12 +802,13 @@ impl SoilGrid {
                 n.shear_stress_pa = 0.0;
                 n.in_contact = false;
                 n.sinkage_m = n.plastic_sinkage_m;
-                n.shear_displacement_m = [0.0, 0.0];
+                n.load_n = 0.0;
             }
         }
         self.prev_hit_labels.clear();
         for &i in &self.hits {
             self.hit_body[i as usize] = NONE;
+            self.hit2_body[i as usize] = NONE;
             self.prev_hit_labels.push(self.label[i as usize]);
             self.label[i as usize] = NONE;
         }

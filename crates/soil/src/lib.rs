@@ -55,7 +55,7 @@ pub use grid::{
     NodeState, ShearRule, SoilError, SoilGrid, SoilGridOptions, SoilPatch,
 };
 pub use shape::{
-    ContactShape, Cylinder, FlatPlate, HeightField, OrientedBox, RigidMotion, XyBounds,
+    BearingFace, ContactShape, Cylinder, FlatPlate, HeightField, OrientedBox, RigidMotion, XyBounds,
 };
 pub use soil::{
     DEFAULT_DAMPING_PA_S_PER_M, DEFAULT_UNLOADING_STIFFNESS_PA_PER_M, Soil, SoilParam,

@@ -2,7 +2,8 @@
 //!
 //! The grid asks one question of a body: *on the vertical through this node, where is the body's
 //! lowest point?* ([`ContactShape::bottom_z`]). Any shape that can answer it can load the soil; the
-//! common ones of a tracked vehicle are provided: a track shoe's [`OrientedBox`], a bare road wheel's
+//! common ones of a tracked vehicle are provided: a track shoe's [`OrientedBox`] or its pad's
+//! [`BearingFace`], a bare road wheel's
 //! [`Cylinder`], an axis-aligned [`FlatPlate`] for the experiments, and [`HeightField`] for anything
 //! else (for example a parry shape answered by an upward ray cast).
 
@@ -44,6 +45,16 @@ pub trait ContactShape {
     fn xy_bounds_below(&self, z_m: f64) -> XyBounds {
         let _ = z_m;
         self.xy_bounds()
+    }
+    /// For the node at `(x, y)` whose cell extends `half_cell` (x, y) either side: the world z of
+    /// the shape's underside over the part of the cell it covers, and that part's share of the
+    /// cell (in `(0, 1]`), or `None` when it covers none. The grid loads a node by that share, so
+    /// that a shape's edge sweeping over a node moves its load smoothly. By default the whole cell
+    /// at [`ContactShape::bottom_z`] (the share is 1 wherever the vertical through the node meets
+    /// the shape).
+    fn bottom_z_covered(&self, x: f64, y: f64, half_cell: (f64, f64)) -> Option<(f64, f64)> {
+        let _ = half_cell;
+        self.bottom_z(x, y).map(|z| (z, 1.0))
     }
 }
 
@@ -111,6 +122,91 @@ impl ContactShape for OrientedBox {
             }
         }
         (t_lo <= t_hi).then_some(t_lo)
+    }
+}
+
+/// The downward face of an [`OrientedBox`]: a track pad's bearing face. Only this face loads the
+/// soil; the box's end and side faces do not (pushing soil sideways is bulldozing, which the grid
+/// does not model). Where two tilted neighbours' boxes overlap in plan, their end faces would
+/// otherwise take a node in turn with the smallest change of tilt, and its whole load with it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BearingFace {
+    /// The face's centre, world frame, m.
+    center: Point3<f64>,
+    /// Its unit normal, pointing down.
+    normal: Vector3<f64>,
+    /// Its half axes in its plane (the box's x and y half extents), m.
+    half_u: Vector3<f64>,
+    half_v: Vector3<f64>,
+}
+
+impl BearingFace {
+    /// The downward face of `boxed`: of its two faces normal to its own z axis, the lower.
+    pub fn of(boxed: &OrientedBox) -> BearingFace {
+        let r = boxed.rotation.to_rotation_matrix();
+        let z = r * Vector3::z();
+        let normal = if z.z <= 0.0 { z } else { -z };
+        BearingFace {
+            center: boxed.center + normal * boxed.half_extents.z,
+            normal,
+            half_u: r * Vector3::x() * boxed.half_extents.x,
+            half_v: r * Vector3::y() * boxed.half_extents.y,
+        }
+    }
+
+    fn face(&self) -> (Point3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        (self.center, self.normal, self.half_u, self.half_v)
+    }
+}
+
+impl ContactShape for BearingFace {
+    fn xy_bounds(&self) -> XyBounds {
+        let (c, _, u, v) = self.face();
+        let ex = u.x.abs() + v.x.abs();
+        let ey = u.y.abs() + v.y.abs();
+        XyBounds {
+            x_min: c.x - ex,
+            x_max: c.x + ex,
+            y_min: c.y - ey,
+            y_max: c.y + ey,
+        }
+    }
+
+    fn bottom_z(&self, x: f64, y: f64) -> Option<f64> {
+        self.bottom_z_covered(x, y, (0.0, 0.0))
+            .filter(|&(_, share)| share >= 0.5)
+            .map(|(z, _)| z)
+    }
+
+    fn bottom_z_covered(&self, x: f64, y: f64, half_cell: (f64, f64)) -> Option<(f64, f64)> {
+        let (c, n, u, v) = self.face();
+        // The face's plane n·(p − c) = 0 on the vertical through (x, y); a face standing
+        // (nearly) on edge bears nothing.
+        if n.z.abs() < 1e-6 {
+            return None;
+        }
+        let on_plane = |x: f64, y: f64| c.z - (n.x * (x - c.x) + n.y * (y - c.y)) / n.z;
+        let d = Point3::new(x, y, on_plane(x, y)) - c;
+        // Face coordinates (in half axes) of the node, and the cell's half extent in them.
+        let (uu, vv) = (u.norm_squared(), v.norm_squared());
+        let (a, b) = (d.dot(&u) / uu, d.dot(&v) / vv);
+        let slope = |w: &Vector3<f64>, ww: f64| {
+            let gx = (w.x - w.z * n.x / n.z) / ww;
+            let gy = (w.y - w.z * n.y / n.z) / ww;
+            half_cell.0 * gx.abs() + half_cell.1 * gy.abs()
+        };
+        // The covered share along one face axis and the middle of the covered part.
+        let cover = |t: f64, w: f64| -> Option<(f64, f64)> {
+            if w <= 0.0 {
+                return (t.abs() <= 1.0).then_some((1.0, t));
+            }
+            let (lo, hi) = ((t - w).max(-1.0), (t + w).min(1.0));
+            (hi > lo).then(|| ((hi - lo) / (2.0 * w), 0.5 * (lo + hi)))
+        };
+        let (ca, am) = cover(a, slope(&u, uu))?;
+        let (cb, bm) = cover(b, slope(&v, vv))?;
+        let z = c.z + am * u.z + bm * v.z;
+        Some((z, ca * cb))
     }
 }
 

@@ -200,7 +200,7 @@ fn adjacent_shoes_form_one_patch_and_the_deepest_body_wins() {
 }
 
 #[test]
-fn shear_displacement_is_kept_during_contact_and_forgotten_after() {
+fn shear_displacement_is_kept_for_its_body_and_forgotten_under_another() {
     for rule in [ShearRule::Scm, ShearRule::Vector { cap_over_k: 7.0 }] {
         let opts = SoilGridOptions {
             shear: rule,
@@ -251,15 +251,36 @@ fn shear_displacement_is_kept_during_contact_and_forgotten_after() {
             ShearRule::Scm => assert_eq!(f_rest.x, 0.0),
             ShearRule::Vector { .. } => assert!((f_rest.x - f.x).abs() < 1e-9 * f.x),
         }
-        // Lifting off forgets j; the rut stays.
+        // Lifting off leaves the rut.
         grid.step(1e-3, &[]);
-        assert!(
-            grid.nodes()
-                .iter()
-                .all(|n| n.shear_displacement_m == [0.0, 0.0] && !n.in_contact)
-        );
+        assert!(grid.nodes().iter().all(|n| !n.in_contact));
         assert!(grid.max_rut_depth_m() > 0.0);
         assert_eq!(grid.max_sinkage_m(), grid.max_rut_depth_m());
+        // The same body (query index 0) back on its nodes finds its shear; another body (index
+        // 1) at rest there starts from j = 0 and feels none.
+        let back = grid.step(1e-3, &at_rest)[0].force;
+        match rule {
+            ShearRule::Scm => assert_eq!(back.x, 0.0),
+            ShearRule::Vector { .. } => assert!((back.x - f.x).abs() < 1e-9 * f.x),
+        }
+        grid.step(1e-3, &[]);
+        let far = FlatPlate {
+            bounds: XyBounds {
+                x_min: 10.0,
+                x_max: 10.1,
+                y_min: 10.0,
+                y_max: 10.1,
+            },
+            z_m: 0.0,
+        };
+        let other = [
+            BodyQuery {
+                shape: &far,
+                motion: RigidMotion::at_rest(Point3::origin()),
+            },
+            at_rest[0],
+        ];
+        assert_eq!(grid.step(1e-3, &other)[1].force.x, 0.0);
     }
 }
 
