@@ -1,5 +1,8 @@
 //! Diagnostic: what keeps a tracked vehicle from resting. Steps a scene from the analytic pose and
-//! prints, every `EVERY` s, the largest speed per body kind and the fastest bodies.
+//! prints, every `EVERY` s, the largest speed per body kind and the fastest bodies. `WATCH=a,b`
+//! (from `FROM` s) prints those bodies every step: pose, velocities, over soil their loaded area
+//! and vertical soil force, their solver contacts, and with `ROWS=dx` the loaded node rows within
+//! `dx` of a watched shoe (x, nodes, force, sinkage range).
 //! `cargo run --release -p tracksim-sim --example rest_probe -- scenes/paper-7wheel-torsion.toml 4`
 
 use std::collections::BTreeMap;
@@ -69,12 +72,58 @@ fn main() {
                     let h = names.iter().find(|(n, _)| n == name).unwrap().1;
                     let b = &sim.world().bodies[h];
                     line += &format!(
-                        " {name} x{:.4} z{:.6} vz{:+.2e} vx{:+.2e}",
+                        " {name} x{:.4} z{:.6} vz{:+.2e} vx{:+.2e} wy{:+.2e}",
                         b.translation().x,
                         b.translation().z,
                         b.linvel().z,
-                        b.linvel().x
+                        b.linvel().x,
+                        b.angvel().y
                     );
+                    if let Some(soil) = sim.soil()
+                        && let Some((_, st)) = soil.body_states().find(|(n, _)| *n == name)
+                    {
+                        line += &format!(" A{:.4} fz{:.0}", st.contact_area_m2, st.force_n[2]);
+                    }
+                    let contacts: usize = sim
+                        .world()
+                        .narrow_phase
+                        .contact_pairs()
+                        .filter(|p| {
+                            let c1 = sim.world().colliders[p.collider1].parent();
+                            let c2 = sim.world().colliders[p.collider2].parent();
+                            (c1 == Some(h) || c2 == Some(h)) && p.has_any_active_contact()
+                        })
+                        .map(|p| {
+                            p.manifolds()
+                                .iter()
+                                .map(|m| m.data.solver_contacts.len())
+                                .sum::<usize>()
+                        })
+                        .sum();
+                    line += &format!(" c{contacts}");
+                    if let Ok(r) = std::env::var("ROWS")
+                        && name.starts_with("shoe")
+                        && let Some(soil) = sim.soil()
+                    {
+                        // Node rows (x, summed force, min/max sinkage) under this shoe's x range.
+                        let x0: f64 = r.parse().unwrap();
+                        let mut rows: BTreeMap<i64, (f64, f64, f64, usize)> = BTreeMap::new();
+                        for nc in soil.grids()[0].node_contacts() {
+                            let (x, y) = (nc.point.x, nc.point.y);
+                            if y < 0.0 && (x - b.translation().x).abs() < x0 {
+                                let e = rows
+                                    .entry((x * 1000.0).round() as i64)
+                                    .or_insert((0.0, 1.0, 0.0, 0));
+                                e.0 += nc.force.z;
+                                e.1 = e.1.min(nc.sinkage_m);
+                                e.2 = e.2.max(nc.sinkage_m);
+                                e.3 += 1;
+                            }
+                        }
+                        for (x, (f, a, m, n)) in rows {
+                            line += &format!(" [{x} {n} {f:.0}N {:.2}-{:.2}mm]", a * 1e3, m * 1e3);
+                        }
+                    }
                 }
                 println!("{line}");
             }

@@ -265,9 +265,10 @@ fn tracked_paper_vehicle_settles_on_sandy_loam() {
 /// (`tracksim_statics::bekker_track`, pitching shoes; issue 21, item 3): the M113 on sandy loam
 /// with nodes every 0.0125 m, an eighth of its 0.11 m pads. The bounds are issue 21's: mean shoe
 /// sinkage within 5 %, peak pad pressure within 10 %, hull sinkage within 5 mm. Measured
-/// (release): −3.9 %, −7.8 %, +0.3 mm (RMS per shoe 11.7 %, above the issue's 10 %: not asserted).
-/// At the soil tests' 0.05 m the same vehicle is +42 % and 15.5 mm off (docs/soil.md, "Against
-/// the 2D reference").
+/// (release): −4.2 %, −8.4 %, −0.5 mm (RMS per shoe 12.4 %, above the issue's 10 %: not asserted).
+/// At the soil tests' 0.05 m the same vehicle is −1 % and +0.8 mm off since the pads bear by the
+/// share of each cell they cover (+42 % and 15.5 mm before; docs/soil.md, "Against the 2D
+/// reference").
 #[test]
 fn m113_on_sandy_loam_agrees_with_the_2d_reference_on_a_resolving_grid() {
     let mut s = on_soil(scene("m113-double-pin"), "sandy_loam_lll_15", 0.0125);
@@ -302,15 +303,14 @@ fn m113_on_sandy_loam_agrees_with_the_2d_reference_on_a_resolving_grid() {
 }
 
 /// Platform down on soil (issue 7): over the first 1.5 m of the sandy-loam drive-over, whenever the
-/// pad is on the bottom run and loaded, its pressure is the soil's node pressures under its
-/// footprint. The reference is summed here from the grid's node states over the ground face's x-y
-/// bounds (`pressures_in`, each node standing for its cell's area), not from the coupling's
-/// per-body sums that the pad reads; the two can only differ by the nodes a tilted or shifted shoe
-/// claims at the rectangle's edges. The pad lays down after about 0.3 m and L1 rolls over it, so
-/// the comparison covers light and wheel-loaded readings. Measured (release): 209 readings, the
-/// largest difference 0.00 % of the reading, peak 269 kPa. (With the footprint taken at the pose
-/// after the step, or as the bare `pad_length × width` rectangle about the body centre, single
-/// readings differed by up to 100 %: a shoe lifting off touches the soil with one edge only.)
+/// pad is on the bottom run, lies flat and is loaded, its pressure is the soil's node pressures
+/// under its footprint. The reference is summed here from the grid's node states, each node's
+/// pressure times the part of its cell the pad's face covers (computed here from the pad's pose),
+/// not from the coupling's per-body sums that the pad reads. Readings where a neighbouring pad
+/// bears on one of those cells are left out (there the node's pressure is the deeper pad's). The
+/// pad lays down after about 0.3 m and L1 rolls over it, so the comparison covers light and
+/// wheel-loaded readings. Measured (release): 179 readings, the largest difference 1.07 % of the
+/// reading, peak 293 kPa.
 #[test]
 fn on_soil_the_pad_reads_the_node_pressures_under_it() {
     let mut s = tracksim_scene::load(format!(
@@ -362,14 +362,41 @@ fn on_soil_the_pad_reads_the_node_pressures_under_it() {
             0.5 * track.pad_thickness_m,
             0.5 * track.rubber_pad_thickness_m,
         );
-        let region = tracksim_soil::OrientedBox {
+        let face = tracksim_soil::OrientedBox {
             center: start.transform_point(&nalgebra::Point3::new(0.0, 0.0, -hp - hr)),
             rotation: start.rotation,
             half_extents: nalgebra::Vector3::new(hl, hw, hr),
         }
         .xy_bounds();
+        // Each node bears on the pad over the part of its cell the pad's face covers (the face
+        // lies flat here): its pressure times that overlap, summed over the nodes within half a
+        // cell of the face. Readings where a neighbour bears on one of those cells are left out:
+        // there the node's pressure is the deeper pad's.
         let grid = &sim.soil().expect("soil").grids()[0];
-        let force_n: f64 = grid.pressures_in(&region).iter().sum::<f64>() * grid.cell_area_m2();
+        let (hx, hy) = (0.5 * grid.dx(), 0.5 * grid.dy());
+        let region = tracksim_soil::XyBounds {
+            x_min: face.x_min - hx,
+            x_max: face.x_max + hx,
+            y_min: face.y_min - hy,
+            y_max: face.y_max + hy,
+        };
+        let overlap =
+            |c: f64, h: f64, lo: f64, hi: f64| ((c + h).min(hi) - (c - h).max(lo)).max(0.0);
+        let cell = grid.cell_area_m2();
+        let (mut force_n, mut shared) = (0.0, false);
+        for i in grid.nodes_in(&region) {
+            let (x, y) = grid.node_xy(i);
+            let o = overlap(x, hx, face.x_min, face.x_max) * overlap(y, hy, face.y_min, face.y_max);
+            let n = &grid.nodes()[i];
+            force_n += n.pressure_pa * o;
+            // A node of which a neighbouring pad bears part of the cell, or under which the pad
+            // stands above the rut a deeper neighbour pressed: the node's pressure is not the
+            // pad's there.
+            shared |= o > 0.0 && (n.load_n - n.pressure_pa * o).abs() > 0.05 * n.pressure_pa * cell;
+        }
+        if shared {
+            return true;
+        }
         let nodes_pa = force_n / (track.pad_length_m * track.width_m);
         let rel = (pad.pressure_pa - nodes_pa).abs() / pad.pressure_pa;
         worst_rel = worst_rel.max(rel);

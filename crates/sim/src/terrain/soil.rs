@@ -19,7 +19,8 @@ use nalgebra::{Point3, Vector3};
 use rapier3d_f64::prelude::*;
 use tracksim_scene::{Side, SoilPatch, Track};
 use tracksim_soil::{
-    BodyForce, BodyQuery, ContactShape, Cylinder, OrientedBox, RigidMotion, SoilGrid, XyBounds,
+    BearingFace, BodyForce, BodyQuery, ContactShape, Cylinder, OrientedBox, RigidMotion, SoilGrid,
+    XyBounds,
 };
 
 use super::pad_source::{PadFootprint, PadGroundSource, PlatformDown};
@@ -58,21 +59,27 @@ enum Underside {
 
 #[derive(Clone, Copy, Debug)]
 enum WorldShape {
-    Box(OrientedBox),
+    Pad(BearingFace),
     Cyl(Cylinder),
 }
 
 impl ContactShape for WorldShape {
     fn xy_bounds(&self) -> XyBounds {
         match self {
-            WorldShape::Box(b) => b.xy_bounds(),
+            WorldShape::Pad(b) => b.xy_bounds(),
             WorldShape::Cyl(c) => c.xy_bounds(),
         }
     }
     fn bottom_z(&self, x: f64, y: f64) -> Option<f64> {
         match self {
-            WorldShape::Box(b) => b.bottom_z(x, y),
+            WorldShape::Pad(b) => b.bottom_z(x, y),
             WorldShape::Cyl(c) => c.bottom_z(x, y),
+        }
+    }
+    fn bottom_z_covered(&self, x: f64, y: f64, half_cell: (f64, f64)) -> Option<(f64, f64)> {
+        match self {
+            WorldShape::Pad(b) => b.bottom_z_covered(x, y, half_cell),
+            WorldShape::Cyl(c) => c.bottom_z_covered(x, y, half_cell),
         }
     }
 }
@@ -212,8 +219,15 @@ pub struct SoilContact {
     /// Track end connectors with the indices (in `bodies`) of the shoes behind and ahead of them:
     /// they take their neighbours' implicit soil damping rate.
     connectors: Vec<(RigidBodyHandle, usize, usize)>,
-    /// Per body, the implicit damping rates (linear, angular) added in the last step, 1/s.
-    extra_damping: Vec<(f64, f64)>,
+    /// Per body, the shares of its normal velocity and rocking it kept in the last step
+    /// ([`step_retention`]).
+    retained: Vec<(f64, f64, f64)>,
+    /// Per body, the second moments of its loaded nodes' horizontal offsets from its centre of
+    /// mass, `(Σx², Σy², Σxy)`, m² (the soil's rotational stiffness over the node stiffness).
+    second_moments: Vec<[f64; 3]>,
+    /// Per body, the shear's tangent stiffness over its loaded nodes, `Σ A·dτ/dj`, N/m (0 with the
+    /// shear off).
+    shear_stiffness: Vec<f64>,
     pub(crate) hooks: PatchHooks,
     states: Vec<SoilBodyState>,
     // Per-step scratch.
@@ -255,7 +269,9 @@ impl SoilContact {
             grids,
             bodies,
             connectors: Vec::new(),
-            extra_damping: vec![(0.0, 0.0); n],
+            retained: vec![(1.0, 1.0, 1.0); n],
+            second_moments: vec![[0.0; 3]; n],
+            shear_stiffness: vec![0.0; n],
             hooks,
             states: vec![SoilBodyState::default(); n],
             shapes: Vec::new(),
@@ -325,11 +341,11 @@ impl SoilContact {
                 } => {
                     let p = world.colliders[collider].position();
                     let t = p.translation;
-                    WorldShape::Box(OrientedBox {
+                    WorldShape::Pad(BearingFace::of(&OrientedBox {
                         center: Point3::new(t.x, t.y, t.z),
                         rotation: to_unit_quaternion(&p.rotation),
                         half_extents,
-                    })
+                    }))
                 }
                 Underside::Wheel {
                     radius_m,
@@ -363,6 +379,12 @@ impl SoilContact {
         for s in &mut self.states {
             *s = SoilBodyState::default();
         }
+        for m in &mut self.second_moments {
+            *m = [0.0; 3];
+        }
+        for k in &mut self.shear_stiffness {
+            *k = 0.0;
+        }
         for grid in &mut self.grids {
             let gb = grid.bounds();
             self.members.clear();
@@ -383,10 +405,27 @@ impl SoilContact {
             let out: Vec<BodyForce> = grid.step(dt, &queries).to_vec();
             drop(queries);
             let contacts = grid.node_contacts();
+            let soil = grid.soil();
+            let tan_phi = soil.friction_angle_rad.tan();
             for (q, &k) in self.members.iter().enumerate() {
                 let bf = &out[q];
                 if bf.node_count == 0 {
                     continue;
+                }
+                let c = self.motions[k].point;
+                let cell = bf.contact_area_m2 / bf.node_count as f64;
+                let sm = &mut self.second_moments[k];
+                let kt = &mut self.shear_stiffness[k];
+                for nc in &contacts[bf.contacts.clone()] {
+                    let (x, y) = (nc.point.x - c.x, nc.point.y - c.y);
+                    sm[0] += cell * x * x;
+                    sm[1] += cell * y * y;
+                    sm[2] += cell * x * y;
+                    // Janosi–Hanamoto: dτ/dj = (τ_max − τ)/K.
+                    if shear && soil.janosi_k_m > 0.0 {
+                        let tau_max = soil.cohesion_pa + nc.pressure_pa * tan_phi;
+                        *kt += cell * (tau_max - nc.shear_stress_pa).max(0.0) / soil.janosi_k_m;
+                    }
                 }
                 let (f, m) = if shear {
                     (bf.force, bf.moment)
@@ -458,41 +497,30 @@ impl SoilContact {
                 });
             }
             let rb = &mut world.bodies[b.handle];
-            // The soil's stiffness stepped implicitly: the explicit force F(z_n) plus an implicit
-            // damping K·dt (rapier's body damping, v ← v/(1 + dt·d)) is backward Euler for a
-            // linear spring, stable for any step, and it vanishes at rest. K is the elastic
-            // `K_e·A` (an upper bound of the plastic slope at working sinkages), its rotational
-            // counterpart `K_e·A·e²/12` over the footprint's longest extent `e`.
-            let (base_lin, base_ang) = match b.owner {
-                SoilOwner::Shoe(..) => track_damping_per_s,
-                SoilOwner::Wheel(_) => (0.0, 0.0),
+            // The soil's elastic stiffness is explicit here (F from the start-of-step pose), so
+            // each loaded shoe's motion into the soil is damped along the normal only: its
+            // vertical speed and its rocking (about the horizontal axes) keep the share
+            // `step_retention` of the stiffest such mode, never its slip or its yaw. K is the
+            // elastic `K_e` over the loaded nodes, an upper bound of the plastic slope.
+            let retained = match b.owner {
+                SoilOwner::Shoe(..) if s.contact_area_m2 > 0.0 => {
+                    let m = rb.mass().max(1e-9);
+                    let [sxx, syy, sxy] = self.second_moments[k];
+                    let kr = [ke * syy, -ke * sxy, ke * sxx];
+                    (
+                        step_retention(ke * s.contact_area_m2 / m, dt),
+                        step_retention(rocking_omega_squared(rb, kr), dt),
+                        step_retention(self.shear_stiffness[k] / m, dt),
+                    )
+                }
+                _ => (1.0, 1.0, 1.0),
             };
-            let (mut lin, mut ang) = (base_lin, base_ang);
-            // Shoes only: on the bare wheels (which pass their tests without it) it made the
-            // hybrid's wheel on dry sand diverge; not understood yet (docs/soil.md).
-            let implicit = matches!(b.owner, SoilOwner::Shoe(..));
-            if implicit && s.contact_area_m2 > 0.0 {
-                let stiff = ke * s.contact_area_m2;
-                let e = match b.underside {
-                    Underside::Box { half_extents, .. } => 2.0 * half_extents.x.max(half_extents.y),
-                    Underside::Wheel {
-                        radius_m,
-                        half_width_m,
-                    } => {
-                        let z = s.max_sinkage_m.min(radius_m);
-                        (2.0 * half_width_m).max(2.0 * (2.0 * radius_m * z - z * z).sqrt())
-                    }
-                };
-                let m = rb.mass().max(1e-9);
-                let i = rb.mass_properties().local_mprops.principal_inertia();
-                let i_min = i.x.min(i.y).min(i.z).max(1e-9);
-                lin += stiff * dt / m;
-                ang += stiff * e * e / 12.0 * dt / i_min;
-            }
-            self.extra_damping[k] = (lin - base_lin, ang - base_ang);
-            if implicit {
+            self.retained[k] = retained;
+            if matches!(b.owner, SoilOwner::Shoe(..)) {
+                let (lin, ang) = track_damping_per_s;
                 rb.set_linear_damping(lin);
                 rb.set_angular_damping(ang);
+                damp_normal_motion(rb, retained);
             }
             rb.reset_forces(false);
             if b.resets_torques {
@@ -504,17 +532,79 @@ impl SoilContact {
             }
         }
         // A light connector pinned between two soil-damped shoes jitters unless the chain is
-        // damped at one rate: it takes the larger of its neighbours' rates.
-        let (base_lin, base_ang) = track_damping_per_s;
+        // damped at one rate: it keeps the smaller of its neighbours' shares.
+        let (lin, ang) = track_damping_per_s;
         for &(h, a, b) in &self.connectors {
-            let (la, aa) = self.extra_damping[a];
-            let (lb, ab) = self.extra_damping[b];
+            let (la, aa, ta) = self.retained[a];
+            let (lb, ab, tb) = self.retained[b];
             let rb = &mut world.bodies[h];
-            rb.set_linear_damping(base_lin + la.max(lb));
-            rb.set_angular_damping(base_ang + aa.max(ab));
+            rb.set_linear_damping(lin);
+            rb.set_angular_damping(ang);
+            damp_normal_motion(rb, (la.min(lb), aa.min(ab), ta.min(tb)));
         }
         Ok(())
     }
+}
+
+/// The share of its velocity a mode of `ω² = omega_sq` keeps through one step under the soil's
+/// explicit force, chosen to damp it fastest: the step's map `v' = a·v − dt·ω²·x`,
+/// `x' = x + dt·v'` has spectral radius `|1 − ω·dt|` at `a = (1 − ω·dt)²` (critical damping; for
+/// small `ω·dt`, a damping rate of `2ω`), and is stable for `ω·dt < 2`.
+fn step_retention(omega_sq: f64, dt: f64) -> f64 {
+    (1.0 - omega_sq.max(0.0).sqrt() * dt)
+        .powi(2)
+        .clamp(STEP_MIN_RETENTION, 1.0)
+}
+
+/// The least share of its velocity a body keeps through [`step_retention`] (at `ω·dt` near 1
+/// the critical damping is unbounded).
+const STEP_MIN_RETENTION: f64 = 0.01;
+
+/// Scale a body's vertical velocity by `retained.0`, its angular velocity about the world's
+/// horizontal axes by `retained.1` and its horizontal velocity by `retained.2`, before the step.
+fn damp_normal_motion(rb: &mut rapier3d_f64::prelude::RigidBody, retained: (f64, f64, f64)) {
+    if retained == (1.0, 1.0, 1.0) {
+        return;
+    }
+    let mut v = rb.linvel();
+    v.x *= retained.2;
+    v.y *= retained.2;
+    v.z *= retained.0;
+    let mut w = rb.angvel();
+    w.x *= retained.1;
+    w.y *= retained.1;
+    rb.set_linvel(v, false);
+    rb.set_angvel(w, false);
+}
+
+/// The largest `ω²` of a body rocking on the soil: the largest eigenvalue of `I⁻¹·K` for
+/// rotations about the world's horizontal axes, `K = [[k_xx, k_xy], [k_xy, k_yy]]` (`kr`, N·m/rad)
+/// and `I` the horizontal block of the body's world inertia.
+fn rocking_omega_squared(rb: &rapier3d_f64::prelude::RigidBody, kr: [f64; 3]) -> f64 {
+    let mp = &rb.mass_properties().local_mprops;
+    let frame = *rb.rotation() * mp.principal_inertia_local_frame;
+    let ip = mp.principal_inertia();
+    let axes = [
+        frame * rapier3d_f64::math::Vector::X,
+        frame * rapier3d_f64::math::Vector::Y,
+        frame * rapier3d_f64::math::Vector::Z,
+    ];
+    let (mut ixx, mut iyy, mut ixy) = (0.0, 0.0, 0.0);
+    for (a, i) in axes.iter().zip([ip.x, ip.y, ip.z]) {
+        ixx += i * a.x * a.x;
+        iyy += i * a.y * a.y;
+        ixy += i * a.x * a.y;
+    }
+    // det(K − λI) = 0: a λ² − b λ + c = 0.
+    let [kxx, kxy, kyy] = kr;
+    let a = ixx * iyy - ixy * ixy;
+    let b = kxx * iyy + kyy * ixx - 2.0 * kxy * ixy;
+    let c = kxx * kyy - kxy * kxy;
+    if a <= 0.0 {
+        return 0.0;
+    }
+    let disc = (b * b - 4.0 * a * c).max(0.0).sqrt();
+    ((b + disc) / (2.0 * a)).max(0.0)
 }
 
 impl SoilContact {
