@@ -197,6 +197,8 @@ pub struct NodeContact {
     pub pressure_pa: f64,
     /// Shear stress, Pa.
     pub shear_stress_pa: f64,
+    /// Mohr–Coulomb shear capacity `τ_max = c + p·tan φ` at this pressure, Pa.
+    pub shear_capacity_pa: f64,
 }
 
 /// A contiguous loaded region found in a step (4-connected nodes, over all bodies).
@@ -783,6 +785,7 @@ impl SoilGrid {
                 sinkage_m: z,
                 pressure_pa: p,
                 shear_stress_pa: tau,
+                shear_capacity_pa: tau_max,
             });
         }
 

@@ -173,9 +173,8 @@ impl ContactShape for BearingFace {
     }
 
     fn bottom_z(&self, x: f64, y: f64) -> Option<f64> {
-        self.bottom_z_covered(x, y, (0.0, 0.0))
-            .filter(|&(_, share)| share >= 0.5)
-            .map(|(z, _)| z)
+        // A point's cell has no extent: it is either on the face or not.
+        self.bottom_z_covered(x, y, (0.0, 0.0)).map(|(z, _)| z)
     }
 
     fn bottom_z_covered(&self, x: f64, y: f64, half_cell: (f64, f64)) -> Option<(f64, f64)> {

@@ -217,10 +217,10 @@ pub struct SoilContact {
     grids: Vec<SoilGrid>,
     bodies: Vec<SoilBody>,
     /// Track end connectors with the indices (in `bodies`) of the shoes behind and ahead of them:
-    /// they take their neighbours' implicit soil damping rate.
+    /// they keep the smaller of their neighbours' velocity shares.
     connectors: Vec<(RigidBodyHandle, usize, usize)>,
-    /// Per body, the shares of its normal velocity and rocking it kept in the last step
-    /// ([`step_retention`]).
+    /// Per body, the shares of its vertical, rocking and horizontal velocity it kept in the last
+    /// step ([`step_retention`]).
     retained: Vec<(f64, f64, f64)>,
     /// Per body, the second moments of its loaded nodes' horizontal offsets from its centre of
     /// mass, `(Σx², Σy², Σxy)`, m² (the soil's rotational stiffness over the node stiffness).
@@ -405,26 +405,28 @@ impl SoilContact {
             let out: Vec<BodyForce> = grid.step(dt, &queries).to_vec();
             drop(queries);
             let contacts = grid.node_contacts();
-            let soil = grid.soil();
-            let tan_phi = soil.friction_angle_rad.tan();
+            let janosi_k_m = grid.soil().janosi_k_m;
             for (q, &k) in self.members.iter().enumerate() {
                 let bf = &out[q];
                 if bf.node_count == 0 {
                     continue;
                 }
-                let c = self.motions[k].point;
-                let cell = bf.contact_area_m2 / bf.node_count as f64;
-                let sm = &mut self.second_moments[k];
-                let kt = &mut self.shear_stiffness[k];
-                for nc in &contacts[bf.contacts.clone()] {
-                    let (x, y) = (nc.point.x - c.x, nc.point.y - c.y);
-                    sm[0] += cell * x * x;
-                    sm[1] += cell * y * y;
-                    sm[2] += cell * x * y;
-                    // Janosi–Hanamoto: dτ/dj = (τ_max − τ)/K.
-                    if shear && soil.janosi_k_m > 0.0 {
-                        let tau_max = soil.cohesion_pa + nc.pressure_pa * tan_phi;
-                        *kt += cell * (tau_max - nc.shear_stress_pa).max(0.0) / soil.janosi_k_m;
+                // The stiffnesses of the shoes' step damping (`apply`); the wheels take none.
+                if matches!(self.bodies[k].owner, SoilOwner::Shoe(..)) {
+                    let c = self.motions[k].point;
+                    let cell = bf.contact_area_m2 / bf.node_count as f64;
+                    let sm = &mut self.second_moments[k];
+                    let kt = &mut self.shear_stiffness[k];
+                    for nc in &contacts[bf.contacts.clone()] {
+                        let (x, y) = (nc.point.x - c.x, nc.point.y - c.y);
+                        sm[0] += cell * x * x;
+                        sm[1] += cell * y * y;
+                        sm[2] += cell * x * y;
+                        // Janosi–Hanamoto: dτ/dj = (τ_max − τ)/K.
+                        if shear && janosi_k_m > 0.0 {
+                            *kt += cell * (nc.shear_capacity_pa - nc.shear_stress_pa).max(0.0)
+                                / janosi_k_m;
+                        }
                     }
                 }
                 let (f, m) = if shear {
@@ -497,11 +499,11 @@ impl SoilContact {
                 });
             }
             let rb = &mut world.bodies[b.handle];
-            // The soil's elastic stiffness is explicit here (F from the start-of-step pose), so
-            // each loaded shoe's motion into the soil is damped along the normal only: its
-            // vertical speed and its rocking (about the horizontal axes) keep the share
-            // `step_retention` of the stiffest such mode, never its slip or its yaw. K is the
-            // elastic `K_e` over the loaded nodes, an upper bound of the plastic slope.
+            // The soil's stiffness is explicit here (F from the start-of-step pose), so each
+            // loaded shoe keeps, per step, the share `step_retention` of its vertical speed (heave
+            // on `K_e` over the loaded area, an upper bound of the plastic slope), of its rocking
+            // about the horizontal axes, and of its horizontal speed by the shear's tangent
+            // stiffness (zero at `τ_max`: no drag on a full slip); never of its yaw.
             let retained = match b.owner {
                 SoilOwner::Shoe(..) if s.contact_area_m2 > 0.0 => {
                     let m = rb.mass().max(1e-9);
