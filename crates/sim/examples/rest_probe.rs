@@ -1,8 +1,10 @@
 //! Diagnostic: what keeps a tracked vehicle from resting. Steps a scene from the analytic pose and
 //! prints, every `EVERY` s, the largest speed per body kind and the fastest bodies. `WATCH=a,b`
-//! (from `FROM` s) prints those bodies every step: pose, velocities, over soil their loaded area
-//! and vertical soil force, their solver contacts, and with `ROWS=dx` the loaded node rows within
-//! `dx` of a watched shoe (x, nodes, force, sinkage range).
+//! (from `FROM` s) prints those bodies every step: position, roll/pitch/yaw, velocities, over soil
+//! their loaded area and vertical soil force, their solver contacts, and with `ROWS=dx` the loaded
+//! node rows within `dx` of a watched shoe (x, nodes, force, sinkage range). `CONTACTS=a,b` prints
+//! those bodies' contact forces per partner at the end, with `MANIFOLDS=1` each manifold's normal
+//! and its points' distance and force.
 //! `cargo run --release -p tracksim-sim --example rest_probe -- scenes/paper-7wheel-torsion.toml 4`
 
 use std::collections::BTreeMap;
@@ -72,12 +74,24 @@ fn main() {
                     let h = names.iter().find(|(n, _)| n == name).unwrap().1;
                     let b = &sim.world().bodies[h];
                     line += &format!(
-                        " {name} x{:.4} z{:.6} vz{:+.2e} vx{:+.2e} wy{:+.2e}",
+                        " {name} x{:.4} y{:.6} z{:.6} vz{:+.2e} vx{:+.2e} vy{:+.2e} wy{:+.2e} rpy{:+.4?}",
                         b.translation().x,
+                        b.translation().y,
                         b.translation().z,
                         b.linvel().z,
                         b.linvel().x,
-                        b.angvel().y
+                        b.linvel().y,
+                        b.angvel().y,
+                        {
+                            // Roll, pitch and yaw, degrees (small angles).
+                            let ex = *b.rotation() * rapier3d_f64::math::Vector::X;
+                            let ey = *b.rotation() * rapier3d_f64::math::Vector::Y;
+                            [
+                                ey.z.atan2(ey.y).to_degrees(),
+                                (-ex.z).asin().to_degrees(),
+                                ex.y.atan2(ex.x).to_degrees(),
+                            ]
+                        }
                     );
                     if let Some(soil) = sim.soil()
                         && let Some((_, st)) = soil.body_states().find(|(n, _)| *n == name)
@@ -190,7 +204,7 @@ fn main() {
     );
 }
 
-/// Contact forces on chosen bodies (`CONTACTS=connector_L44,…`): per partner, world x and z, N.
+/// Contact forces on chosen bodies (`CONTACTS=connector_L44,…`): per partner, world x, y and z, N.
 fn print_contacts(
     sim: &tracksim_sim::Simulation,
     names: &[(String, rapier3d_f64::prelude::RigidBodyHandle)],
@@ -220,7 +234,24 @@ fn print_contacts(
                         .find(|(_, h)| *h == ob)
                         .map(|(n, _)| n.as_str())
                         .unwrap_or("ground");
-                    line += &format!(" {on} ({:+.0}, {:+.0})", f.x, f.z);
+                    line += &format!(" {on} ({:+.0}, {:+.1}, {:+.0})", f.x, f.y, f.z);
+                    if std::env::var("MANIFOLDS").is_ok() {
+                        for m in pair.manifolds() {
+                            let n = m.data.normal;
+                            let d: Vec<String> = m
+                                .points
+                                .iter()
+                                .map(|p| format!("{:.4}@{:.0}", p.dist, p.data.impulse / dt))
+                                .collect();
+                            line += &format!(
+                                " [n({:+.2},{:+.2},{:+.2}) {}]",
+                                n.x,
+                                n.y,
+                                n.z,
+                                d.join(" ")
+                            );
+                        }
+                    }
                 }
             }
             println!("{line}");

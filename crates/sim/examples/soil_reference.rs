@@ -9,7 +9,8 @@
 //! `docs/img`, DejaVu Sans; from the workspace root). Writes `OUT_DIR/soil-reference.png` and
 //! `OUT_DIR/soil-reference.csv` and prints the Markdown table. Nine settles on two threads: some
 //! 3 CPU minutes. From the environment: `ONLY=M113,paper` runs only those vehicles, `SPACING` sets
-//! the grid's node spacing, m (default 0.05, the soil test's).
+//! the grid's node spacing, m (default 0.05, the soil test's), `DEFAULTS=1` settles at the solver's
+//! defaults instead (the scene's `[track.solver]` and `[track.settle]` removed).
 
 mod common;
 
@@ -52,9 +53,14 @@ fn scene(file: &str, soil: &str, pgs: u32) -> Res<Scene> {
         node_spacing_m: std::env::var("SPACING").map_or(0.05, |v| v.parse().expect("SPACING")),
     }];
     let t = s.track.as_mut().ok_or("a tracked scene")?;
-    t.solver.internal_pgs_iterations = Some(pgs);
-    t.solver.dt_s = Some(1.0 / 240.0);
-    t.solver.substeps = Some(4);
+    if std::env::var("DEFAULTS").is_ok() {
+        t.solver = Default::default();
+        t.settle = Default::default();
+    } else {
+        t.solver.internal_pgs_iterations = Some(pgs);
+        t.solver.dt_s = Some(1.0 / 240.0);
+        t.solver.substeps = Some(4);
+    }
     Ok(s)
 }
 
@@ -105,7 +111,14 @@ fn main() -> Res {
                         .map(|&(f, v, p, s, sn)| {
                             let (report, left) =
                                 run(f, s, p).unwrap_or_else(|e| panic!("{v} on {sn}: {e}"));
-                            eprintln!("{v} on {sn}: settled {}", report.settled);
+                            let soil_n = report.soil.as_ref().map_or(0.0, |s| s.normal_force_n);
+                            eprintln!(
+                                "{v} on {sn}: settled {} at {:.2} s ({:.0} s wall), soil reaction {:+.3} %",
+                                report.settled,
+                                report.settle_sim_s,
+                                report.wall_s,
+                                100.0 * (soil_n / report.weight_n - 1.0),
+                            );
                             Case {
                                 vehicle: v,
                                 soil: sn,

@@ -199,6 +199,8 @@ pub struct NodeContact {
     pub shear_stress_pa: f64,
     /// Mohr–Coulomb shear capacity `τ_max = c + p·tan φ` at this pressure, Pa.
     pub shear_capacity_pa: f64,
+    /// The part of the node's cell the body bears on (its covered share of the cell), m².
+    pub area_m2: f64,
 }
 
 /// A contiguous loaded region found in a step (4-connected nodes, over all bodies).
@@ -786,6 +788,7 @@ impl SoilGrid {
                 pressure_pa: p,
                 shear_stress_pa: tau,
                 shear_capacity_pa: tau_max,
+                area_m2: cell * share,
             });
         }
 

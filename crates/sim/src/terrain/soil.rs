@@ -222,6 +222,9 @@ pub struct SoilContact {
     /// Per body, the shares of its vertical, rocking and horizontal velocity it kept in the last
     /// step ([`step_retention`]).
     retained: Vec<(f64, f64, f64)>,
+    /// Per body, its centre of mass and rotation when the grids last saw it, and that step's
+    /// length: the grids take a body's motion from its displacement over the last step.
+    last_poses: Vec<Option<(rapier3d_f64::math::Vector, Rotation, f64)>>,
     /// Per body, the second moments of its loaded nodes' horizontal offsets from its centre of
     /// mass, `(Σx², Σy², Σxy)`, m² (the soil's rotational stiffness over the node stiffness).
     second_moments: Vec<[f64; 3]>,
@@ -271,6 +274,7 @@ impl SoilContact {
             connectors: Vec::new(),
             retained: vec![(1.0, 1.0, 1.0); n],
             second_moments: vec![[0.0; 3]; n],
+            last_poses: vec![None; n],
             shear_stiffness: vec![0.0; n],
             hooks,
             states: vec![SoilBodyState::default(); n],
@@ -328,10 +332,10 @@ impl SoilContact {
     }
 
     /// Each body's underside shape and rigid motion at its present pose.
-    fn read_bodies(&mut self, world: &PhysicsWorld) {
+    fn read_bodies(&mut self, world: &PhysicsWorld, dt: f64) {
         self.shapes.clear();
         self.motions.clear();
-        for b in &self.bodies {
+        for (b, last) in self.bodies.iter().zip(&mut self.last_poses) {
             let rb = &world.bodies[b.handle];
             let com = rb.center_of_mass();
             let shape = match b.underside {
@@ -362,7 +366,22 @@ impl SoilContact {
                     })
                 }
             };
-            let (v, w) = (rb.linvel(), rb.angvel());
+            // The body's motion over the last step, from its displacement (the first step takes
+            // rapier's velocity): the velocity rapier reports after its relaxation pass keeps a
+            // residual that moves nothing, and integrated into the shear displacement it loaded
+            // the shoes' shear at rest (docs/soil.md, "The shear from the displacement").
+            let rot = *rb.rotation();
+            let (v, w) = match *last {
+                Some((c0, r0, dt0)) if dt0 == dt && dt > 0.0 => {
+                    let mut turn = rot * r0.inverse();
+                    if turn.w < 0.0 {
+                        turn = -turn;
+                    }
+                    ((com - c0) / dt, turn.to_scaled_axis() / dt)
+                }
+                _ => (rb.linvel(), rb.angvel()),
+            };
+            *last = Some((com, rot, dt));
             self.shapes.push(shape);
             self.motions.push(RigidMotion {
                 point: Point3::new(com.x, com.y, com.z),
@@ -414,17 +433,17 @@ impl SoilContact {
                 // The stiffnesses of the shoes' step damping (`apply`); the wheels take none.
                 if matches!(self.bodies[k].owner, SoilOwner::Shoe(..)) {
                     let c = self.motions[k].point;
-                    let cell = bf.contact_area_m2 / bf.node_count as f64;
                     let sm = &mut self.second_moments[k];
                     let kt = &mut self.shear_stiffness[k];
+                    // Each node by the area the body bears on (an edge row's covered share).
                     for nc in &contacts[bf.contacts.clone()] {
-                        let (x, y) = (nc.point.x - c.x, nc.point.y - c.y);
-                        sm[0] += cell * x * x;
-                        sm[1] += cell * y * y;
-                        sm[2] += cell * x * y;
+                        let (x, y, a) = (nc.point.x - c.x, nc.point.y - c.y, nc.area_m2);
+                        sm[0] += a * x * x;
+                        sm[1] += a * y * y;
+                        sm[2] += a * x * y;
                         // Janosi–Hanamoto: dτ/dj = (τ_max − τ)/K.
                         if shear && janosi_k_m > 0.0 {
-                            *kt += cell * (nc.shear_capacity_pa - nc.shear_stress_pa).max(0.0)
+                            *kt += a * (nc.shear_capacity_pa - nc.shear_stress_pa).max(0.0)
                                 / janosi_k_m;
                         }
                     }
@@ -473,7 +492,7 @@ impl SoilContact {
         track_damping_per_s: (f64, f64),
     ) -> Result<(), SimError> {
         let ke = self.max_unloading_stiffness_pa_per_m();
-        self.read_bodies(world);
+        self.read_bodies(world, dt);
         let forces = self.step_grids(dt, shear);
         for (k, b) in self.bodies.iter().enumerate() {
             let (f, m) = forces[k];
