@@ -299,6 +299,12 @@ pub struct RoadWheel {
     pub twin_gap_m: f64,
 }
 
+/// Default Coulomb friction across the track between a road wheel's rubber tyre and a shoe
+/// (`[track] tread_friction_coefficient`): rubber on steel, dry, is 0.5–0.8. Across the track only:
+/// with frictionless tread balls a vehicle rolled by 0.006° on soil slid sideways on its tracks
+/// (docs/soil.md, "At the solver's defaults").
+pub const TREAD_FRICTION_COEFFICIENT: f64 = 0.5;
+
 /// The double-pin track of each side (the right mirrors the left).
 ///
 /// Shoe frame: origin midway between the shoe's two pins, x along the track (towards the next
@@ -343,6 +349,9 @@ pub struct Track {
     pub guide_width_m: f64,
     /// Centre-guide length (along), m.
     pub guide_length_m: f64,
+    /// Coulomb friction across the track between a road wheel's tyre and the shoe under it
+    /// (none along it: the wheel rolls freely there).
+    pub tread_friction_coefficient: f64,
     /// Rubber bushing stiffness about each pin, N·m/rad (None: free pins).
     pub bushing_stiffness_nm_per_rad: Option<f64>,
     /// Track centre line y (left side), hull coordinates, m.

@@ -856,6 +856,11 @@ impl Resolver<'_> {
             guide_height_m: guide_h,
             guide_width_m: guide_w,
             guide_length_m: guide_l,
+            tread_friction_coefficient: t
+                .tread_friction_coefficient
+                .map(|v| self.non_negative(&format!("{k}.tread_friction_coefficient"), v))
+                .transpose()?
+                .unwrap_or(TREAD_FRICTION_COEFFICIENT),
             bushing_stiffness_nm_per_rad: t
                 .bushing_stiffness_nm_per_rad
                 .map(|v| self.positive(&format!("{k}.bushing_stiffness_nm_per_rad"), v))

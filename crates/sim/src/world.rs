@@ -67,6 +67,8 @@ pub struct Simulation {
     pub(crate) time_s: f64,
     pub(crate) steps: u64,
     weight_n: f64,
+    /// Friction across the track at the road wheels' treads, with the track.
+    tread_friction: Option<crate::track::tread_friction::TreadFriction>,
 }
 
 impl Simulation {
@@ -133,8 +135,17 @@ impl Simulation {
             time_s: 0.0,
             steps: 0,
             weight_n: G * weight_kg,
+            tread_friction: None,
             terrain,
         };
+        if let Some(t) = scene.track.as_ref().filter(|_| !sim.tracks.is_empty())
+            && t.tread_friction_coefficient > 0.0
+        {
+            sim.tread_friction = Some(crate::track::tread_friction::TreadFriction::new(
+                t.tread_friction_coefficient,
+                sim.stations.len(),
+            ));
+        }
         // The drag aids' rates depend on the soil just attached.
         sim.apply_drag_aids();
         sim.read_arms();
@@ -145,6 +156,9 @@ impl Simulation {
     /// read the sensors and check for divergence, arms on their stops and wheels off the ground.
     pub fn step(&mut self) -> Result<(), SimError> {
         self.apply_forces();
+        if let Some(tf) = &mut self.tread_friction {
+            tf.apply(&mut self.world, &self.stations);
+        }
         let track_damping = self.track_aid_damping_per_s();
         self.terrain
             .before_step(&mut self.world, self.time_s, track_damping)?;

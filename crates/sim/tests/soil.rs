@@ -98,23 +98,22 @@ fn every_vehicle_on_bare_wheels_settles_on_each_soil_and_the_soil_carries_its_we
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-/// PGS iterations on the track over soil. The scenes' rigid-ground 16 (paper, M113) and 32 (hybrid)
-/// leave the pins 0.5–0.86 mm apart on soil (limit 0.5 mm); 48 closes them to 0.29–0.38 mm on the
-/// paper vehicle, the hybrid needs 64 (0.31–0.40 mm; at 48, 0.50–0.57 mm on clay and dry sand).
-fn track_pgs_on_soil(vehicle: &str) -> u32 {
-    if vehicle == "heavy-6wheel-hybrid" {
-        64
-    } else {
-        48
-    }
+/// `scene` at the solver's defaults: without its `[track.solver]` and `[track.settle]` (1/240 s
+/// in 16 substeps of 1/3840 s, 16 PGS iterations). Issue 21 asks for the defaults; the scenes'
+/// own settings were tuned on rigid ground.
+fn at_defaults(mut scene: Scene) -> Scene {
+    let track = scene.track.as_mut().expect("a tracked scene");
+    track.solver = Default::default();
+    track.settle = Default::default();
+    scene
 }
 
 /// Every tracked reference vehicle settles on each soil from the analytic pose (issue 6): every
 /// settle criterion (hull at rest, loads steady within 0.2 % over 0.5 s, shoes at rest, pins within
 /// 0.5 mm) and the soil carrying the weight within 0.5 % (Newton at rest). The mean sinkage is
 /// printed beside the uniform track's `z_0`; it is not asserted (docs/soil.md, "Sinkage against
-/// the uniform track"). Measured (release, `tracksim settle … --track --from-statics`): settled at
-/// 2.5–9.6 s, soil reaction within 0.03 %.
+/// the uniform track"). At the solver's defaults ([`at_defaults`]). Measured (release): settled at
+/// 2.75–5.76 s, soil reaction within 0.023 %, pins 0.04–0.13 mm.
 #[test]
 fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() {
     let cases: Vec<(&str, &str)> = [
@@ -133,14 +132,7 @@ fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() 
                 scope.spawn(move || {
                     let mut failures = Vec::new();
                     for &(v, soil) in chunk {
-                        let mut s = on_soil(scene(v), soil, 0.05);
-                        let track = s.track.as_mut().expect("a tracked scene");
-                        track.solver.internal_pgs_iterations = Some(track_pgs_on_soil(v));
-                        // The rigid-ground scenes' former step: over soil the project's tracked
-                        // default (16 substeps of 1/3840 s) did not settle in 10 s (shoes at
-                        // 0.02–0.03 m/s, loads drifting 0.5–1.2 %) and took 4× the time (issue 21).
-                        track.solver.dt_s = Some(1.0 / 240.0);
-                        track.solver.substeps = Some(4);
+                        let s = at_defaults(on_soil(scene(v), soil, 0.05));
                         let (_sim, r) = settle(&s);
                         let soil_r = r.soil.as_ref().expect("soil report");
                         let rel = soil_r.normal_force_n / r.weight_n - 1.0;
@@ -271,11 +263,11 @@ fn tracked_paper_vehicle_settles_on_sandy_loam() {
 /// reference").
 #[test]
 fn m113_on_sandy_loam_agrees_with_the_2d_reference_on_a_resolving_grid() {
-    let mut s = on_soil(scene("m113-double-pin"), "sandy_loam_lll_15", 0.0125);
-    let track = s.track.as_mut().expect("a tracked scene");
-    track.solver.internal_pgs_iterations = Some(track_pgs_on_soil("m113-double-pin"));
-    track.solver.dt_s = Some(1.0 / 240.0);
-    track.solver.substeps = Some(4);
+    let s = at_defaults(on_soil(
+        scene("m113-double-pin"),
+        "sandy_loam_lll_15",
+        0.0125,
+    ));
     // One thread: the same answer on every machine.
     let options = SimOptions {
         initial_pose: Some(InitialPose::Statics),
@@ -302,7 +294,7 @@ fn m113_on_sandy_loam_agrees_with_the_2d_reference_on_a_resolving_grid() {
     assert!(vs.hull_sinkage_diff_m.abs() < 0.005, "{vs:?}");
 }
 
-/// Platform down on soil (issue 7): over the first 1.5 m of the sandy-loam drive-over, whenever the
+/// Platform down on soil (issue 7): over the first 2 m of the sandy-loam drive-over, whenever the
 /// pad is on the bottom run, lies flat and is loaded, its pressure is the soil's node pressures
 /// under its footprint. The reference is summed here from the grid's node states, each node's
 /// pressure times the part of its cell the pad's face covers (computed here from the pad's pose),
@@ -319,7 +311,7 @@ fn on_soil_the_pad_reads_the_node_pressures_under_it() {
     ))
     .expect("scene");
     let mut drive = s.drive.expect("the scene drives");
-    drive.distance_m = 1.5;
+    drive.distance_m = 2.0;
     s.drive = Some(drive);
     let track = s.track.clone().expect("track");
     let options = SimOptions {

@@ -69,8 +69,11 @@ impl Terrain {
         if refresh {
             world.integration_parameters.contact_recycling = false;
         }
-        match &self.soil {
-            Some(soil) => world.step_with_events(&soil.hooks, &()),
+        match &mut self.soil {
+            Some(soil) => {
+                world.step_with_events(&soil.hooks, &());
+                soil.add_joint_forces(world);
+            }
             None => world.step(),
         }
         if refresh {

@@ -181,6 +181,23 @@ pub struct SoilBodyState {
     pub mean_pressure_pa: f64,
     /// Moment of the soil on the body about its centre of mass, world frame, N·m.
     pub moment_nm: [f64; 3],
+    /// A shoe's ground-joint force of the step (the implicit part of the soil's normal force:
+    /// zero when the shoe does not move within the step), world frame, N; `force_n` is the grid's.
+    pub joint_force_n: [f64; 3],
+    /// The ground joint's moment about the centre of mass, world frame, N·m.
+    pub joint_moment_nm: [f64; 3],
+}
+
+impl SoilBodyState {
+    /// All the soil applied in the step: the grid's force and the ground joint's, N.
+    pub fn total_force_n(&self) -> [f64; 3] {
+        std::array::from_fn(|i| self.force_n[i] + self.joint_force_n[i])
+    }
+
+    /// All the soil's moment about the centre of mass in the step, N·m.
+    pub fn total_moment_nm(&self) -> [f64; 3] {
+        std::array::from_fn(|i| self.moment_nm[i] + self.joint_moment_nm[i])
+    }
 }
 
 /// The contact-modification hook: no rigid response from the ground over a soil patch.
@@ -219,12 +236,15 @@ pub struct SoilContact {
     /// Track end connectors with the indices (in `bodies`) of the shoes behind and ahead of them:
     /// they keep the smaller of their neighbours' velocity shares.
     connectors: Vec<(RigidBodyHandle, usize, usize)>,
-    /// Per body, the shares of its vertical, rocking and horizontal velocity it kept in the last
-    /// step ([`step_retention`]).
-    retained: Vec<(f64, f64, f64)>,
+    /// Per body, the share of its horizontal velocity it kept in the last step
+    /// ([`step_retention`]).
+    retained: Vec<f64>,
     /// Per body, its centre of mass and rotation when the grids last saw it, and that step's
     /// length: the grids take a body's motion from its displacement over the last step.
     last_poses: Vec<Option<(rapier3d_f64::math::Vector, Rotation, f64)>>,
+    /// Per shoe, the joint to the fixed ground that carries the soil's normal stiffness
+    /// implicitly ([`SoilContact::apply`]); `None` for the bare wheels.
+    anchors: Vec<Option<ImpulseJointHandle>>,
     /// Per body, the second moments of its loaded nodes' horizontal offsets from its centre of
     /// mass, `(Σx², Σy², Σxy)`, m² (the soil's rotational stiffness over the node stiffness).
     second_moments: Vec<[f64; 3]>,
@@ -272,9 +292,10 @@ impl SoilContact {
             grids,
             bodies,
             connectors: Vec::new(),
-            retained: vec![(1.0, 1.0, 1.0); n],
-            second_moments: vec![[0.0; 3]; n],
+            retained: vec![1.0; n],
+            anchors: vec![None; n],
             last_poses: vec![None; n],
+            second_moments: vec![[0.0; 3]; n],
             shear_stiffness: vec![0.0; n],
             hooks,
             states: vec![SoilBodyState::default(); n],
@@ -289,12 +310,16 @@ impl SoilContact {
         &self.grids
     }
 
-    /// The stiffest body's `ω = √(K_e·A/m)` on the stiffest soil, and `ω·dt`.
+    /// The stiffest body's `ω = √(K_e·A/m)` on the stiffest soil, and `ω·dt`, among the bodies
+    /// that take the soil's normal stiffness explicitly: the bare wheels (the shoes take it
+    /// implicitly, through their ground joints).
     pub fn stability(&self, dt: f64) -> Option<SoilStability> {
         let ke = self.max_unloading_stiffness_pa_per_m();
         self.bodies
             .iter()
-            .map(|b| {
+            .zip(&self.anchors)
+            .filter(|(_, a)| a.is_none())
+            .map(|(b, _)| {
                 let w = (ke * b.footprint_m2 / b.mass_kg.max(1e-9)).sqrt();
                 SoilStability {
                     body: b.name.clone(),
@@ -328,7 +353,30 @@ impl SoilContact {
 
     /// Total vertical soil force on the vehicle in the last step, N.
     pub fn total_normal_force_n(&self) -> f64 {
-        self.states.iter().map(|s| s.force_n[2]).sum()
+        self.states.iter().map(|s| s.total_force_n()[2]).sum()
+    }
+
+    /// After the step: each shoe's ground-joint force (the implicit part of the soil's normal
+    /// force, zero when the shoe did not move within the step), so that the balances count all
+    /// the soil applied (`SoilBodyState::total_force_n`). The motors' impulses are their last
+    /// substep's.
+    pub(crate) fn add_joint_forces(&mut self, world: &PhysicsWorld) {
+        let p = &world.integration_parameters;
+        let per_s = p.num_solver_iterations.max(1) as f64 / p.dt;
+        for (s, anchor) in self.states.iter_mut().zip(&self.anchors) {
+            let Some(j) = anchor.and_then(|h| world.impulse_joints.get(h)) else {
+                continue;
+            };
+            if !j.data.is_enabled() {
+                continue;
+            }
+            // The motor's impulse acts on the shoe (body 2) with the opposite sign: with it the
+            // paper vehicle's soil carries its weight to 1e-5 at rest, against +0.067 % from the
+            // grid alone and +0.133 % with the other sign.
+            let motor = |axis: JointAxis| -j.data.motors[axis as usize].impulse * per_s;
+            s.joint_force_n = [0.0, 0.0, motor(JointAxis::LinZ)];
+            s.joint_moment_nm = [motor(JointAxis::AngX), motor(JointAxis::AngY), 0.0];
+        }
     }
 
     /// Each body's underside shape and rigid motion at its present pose.
@@ -430,12 +478,13 @@ impl SoilContact {
                 if bf.node_count == 0 {
                     continue;
                 }
-                // The stiffnesses of the shoes' step damping (`apply`); the wheels take none.
+                // The shoes' stiffnesses for their ground joints and shear damping (`apply`), each
+                // node by the area the body bears on (an edge row's covered share); the wheels
+                // take none.
                 if matches!(self.bodies[k].owner, SoilOwner::Shoe(..)) {
                     let c = self.motions[k].point;
                     let sm = &mut self.second_moments[k];
                     let kt = &mut self.shear_stiffness[k];
-                    // Each node by the area the body bears on (an edge row's covered share).
                     for nc in &contacts[bf.contacts.clone()] {
                         let (x, y, a) = (nc.point.x - c.x, nc.point.y - c.y, nc.area_m2);
                         sm[0] += a * x * x;
@@ -517,31 +566,60 @@ impl SoilContact {
                     time_s,
                 });
             }
-            let rb = &mut world.bodies[b.handle];
-            // The soil's stiffness is explicit here (F from the start-of-step pose), so each
-            // loaded shoe keeps, per step, the share `step_retention` of its vertical speed (heave
-            // on `K_e` over the loaded area, an upper bound of the plastic slope), of its rocking
-            // about the horizontal axes, and of its horizontal speed by the shear's tangent
-            // stiffness (zero at `τ_max`: no drag on a full slip); never of its yaw.
+            // The soil's force is from the start-of-step pose. On a shoe, light and stiff on the
+            // soil (`ω·dt` up to 1.8 at 1/240 s), that explicit force alone limit-cycles under
+            // the chain's pins, so its normal stiffness also acts implicitly: the shoe's ground
+            // joint pulls it back to its start-of-step pose along the vertical and about the
+            // horizontal axes with the stiffness `K_e` over the loaded area (an upper bound of
+            // the plastic slope) and critical damping for the shoe on it. At rest that joint's
+            // force is zero, and the soil's force is the grid's. The shear stays explicit: its
+            // tangent stiffness is small (`ω·dt` ≤ 0.2), and a loaded shoe keeps the share
+            // `step_retention` of its horizontal speed by it (zero at `τ_max`: no drag on a
+            // full slip).
             let retained = match b.owner {
                 SoilOwner::Shoe(..) if s.contact_area_m2 > 0.0 => {
-                    let m = rb.mass().max(1e-9);
-                    let [sxx, syy, sxy] = self.second_moments[k];
-                    let kr = [ke * syy, -ke * sxy, ke * sxx];
-                    (
-                        step_retention(ke * s.contact_area_m2 / m, dt),
-                        step_retention(rocking_omega_squared(rb, kr), dt),
-                        step_retention(self.shear_stiffness[k] / m, dt),
-                    )
+                    step_retention(self.shear_stiffness[k] / world.bodies[b.handle].mass(), dt)
                 }
-                _ => (1.0, 1.0, 1.0),
+                _ => 1.0,
             };
             self.retained[k] = retained;
+            if let Some(joint) = self.anchors[k] {
+                let rb = &world.bodies[b.handle];
+                let [sxx, syy, _] = self.second_moments[k];
+                let stiffness = [ke * s.contact_area_m2, ke * syy, ke * sxx];
+                let (mass, inertia) = (rb.mass(), world_horizontal_inertia(rb));
+                let frame1 = Pose::from_translation(rb.center_of_mass());
+                let frame2 = Pose::from_parts(
+                    rb.mass_properties().local_mprops.local_com,
+                    rb.rotation().inverse(),
+                );
+                let j = &mut world
+                    .impulse_joints
+                    .get_mut(joint, false)
+                    .expect("the shoe's ground joint")
+                    .data;
+                if s.contact_area_m2 > 0.0 {
+                    j.set_local_frame1(frame1).set_local_frame2(frame2);
+                    let axes = [JointAxis::LinZ, JointAxis::AngX, JointAxis::AngY];
+                    for ((axis, k_axis), m_axis) in axes
+                        .into_iter()
+                        .zip(stiffness)
+                        .zip([mass, inertia[0], inertia[1]])
+                    {
+                        let c = 2.0 * SOIL_NORMAL_DAMPING_RATIO * (k_axis * m_axis).max(0.0).sqrt();
+                        j.set_motor_position(axis, 0.0, k_axis, c);
+                    }
+                    j.set_enabled(true);
+                } else {
+                    j.set_enabled(false);
+                }
+            }
+            let rb = &mut world.bodies[b.handle];
             if matches!(b.owner, SoilOwner::Shoe(..)) {
                 let (lin, ang) = track_damping_per_s;
                 rb.set_linear_damping(lin);
                 rb.set_angular_damping(ang);
-                damp_normal_motion(rb, retained);
+                damp_horizontal_motion(rb, retained);
             }
             rb.reset_forces(false);
             if b.resets_torques {
@@ -556,12 +634,10 @@ impl SoilContact {
         // damped at one rate: it keeps the smaller of its neighbours' shares.
         let (lin, ang) = track_damping_per_s;
         for &(h, a, b) in &self.connectors {
-            let (la, aa, ta) = self.retained[a];
-            let (lb, ab, tb) = self.retained[b];
             let rb = &mut world.bodies[h];
             rb.set_linear_damping(lin);
             rb.set_angular_damping(ang);
-            damp_normal_motion(rb, (la.min(lb), aa.min(ab), ta.min(tb)));
+            damp_horizontal_motion(rb, self.retained[a].min(self.retained[b]));
         }
         Ok(())
     }
@@ -581,27 +657,24 @@ fn step_retention(omega_sq: f64, dt: f64) -> f64 {
 /// the critical damping is unbounded).
 const STEP_MIN_RETENTION: f64 = 0.01;
 
-/// Scale a body's vertical velocity by `retained.0`, its angular velocity about the world's
-/// horizontal axes by `retained.1` and its horizontal velocity by `retained.2`, before the step.
-fn damp_normal_motion(rb: &mut rapier3d_f64::prelude::RigidBody, retained: (f64, f64, f64)) {
-    if retained == (1.0, 1.0, 1.0) {
+/// Scale a body's horizontal velocity by `retained`, before the step.
+fn damp_horizontal_motion(rb: &mut rapier3d_f64::prelude::RigidBody, retained: f64) {
+    if retained == 1.0 {
         return;
     }
     let mut v = rb.linvel();
-    v.x *= retained.2;
-    v.y *= retained.2;
-    v.z *= retained.0;
-    let mut w = rb.angvel();
-    w.x *= retained.1;
-    w.y *= retained.1;
+    v.x *= retained;
+    v.y *= retained;
     rb.set_linvel(v, false);
-    rb.set_angvel(w, false);
 }
 
-/// The largest `ω²` of a body rocking on the soil: the largest eigenvalue of `I⁻¹·K` for
-/// rotations about the world's horizontal axes, `K = [[k_xx, k_xy], [k_xy, k_yy]]` (`kr`, N·m/rad)
-/// and `I` the horizontal block of the body's world inertia.
-fn rocking_omega_squared(rb: &rapier3d_f64::prelude::RigidBody, kr: [f64; 3]) -> f64 {
+/// The damping ratio of the soil's implicit normal stiffness on a shoe (heave and rocking),
+/// against the shoe alone on it: critical, the fastest decay without overshoot.
+pub const SOIL_NORMAL_DAMPING_RATIO: f64 = 1.0;
+
+/// A body's moments of inertia about the world's horizontal axes through its centre of mass,
+/// kg·m².
+fn world_horizontal_inertia(rb: &rapier3d_f64::prelude::RigidBody) -> [f64; 2] {
     let mp = &rb.mass_properties().local_mprops;
     let frame = *rb.rotation() * mp.principal_inertia_local_frame;
     let ip = mp.principal_inertia();
@@ -610,22 +683,13 @@ fn rocking_omega_squared(rb: &rapier3d_f64::prelude::RigidBody, kr: [f64; 3]) ->
         frame * rapier3d_f64::math::Vector::Y,
         frame * rapier3d_f64::math::Vector::Z,
     ];
-    let (mut ixx, mut iyy, mut ixy) = (0.0, 0.0, 0.0);
+    let (mut ixx, mut iyy) = (0.0, 0.0);
     for (a, i) in axes.iter().zip([ip.x, ip.y, ip.z]) {
+        // `I = Σ I_k·a_k·a_kᵀ` over the principal moments `I_k` along the world axes `a_k`.
         ixx += i * a.x * a.x;
         iyy += i * a.y * a.y;
-        ixy += i * a.x * a.y;
     }
-    // det(K − λI) = 0: a λ² − b λ + c = 0.
-    let [kxx, kxy, kyy] = kr;
-    let a = ixx * iyy - ixy * ixy;
-    let b = kxx * iyy + kyy * ixx - 2.0 * kxy * ixy;
-    let c = kxx * kyy - kxy * kxy;
-    if a <= 0.0 {
-        return 0.0;
-    }
-    let disc = (b * b - 4.0 * a * c).max(0.0).sqrt();
-    ((b + disc) / (2.0 * a)).max(0.0)
+    [ixx, iyy]
 }
 
 impl SoilContact {
@@ -644,6 +708,22 @@ impl SoilContact {
     ) -> Result<SoilContact, SimError> {
         let mut soil = SoilContact::new(patches, bodies, ground)?;
         soil.connectors = connectors;
+        // Each shoe's ground joint: free, its motors set in every step (`apply`); off until the
+        // shoe bears on the soil.
+        if let Some(fixed) = world.colliders[ground].parent() {
+            for (b, anchor) in soil.bodies.iter().zip(&mut soil.anchors) {
+                if let SoilOwner::Shoe(..) = b.owner {
+                    let mut joint = GenericJointBuilder::new(JointAxesMask::empty())
+                        .contacts_enabled(true)
+                        .build();
+                    for axis in [JointAxis::LinZ, JointAxis::AngX, JointAxis::AngY] {
+                        joint.set_motor_model(axis, MotorModel::ForceBased);
+                    }
+                    joint.set_enabled(false);
+                    *anchor = Some(world.impulse_joints.insert(fixed, b.handle, joint, false));
+                }
+            }
+        }
         let dt = world.integration_parameters.dt;
         if let Some(st) = soil.stability(dt)
             && st.omega_dt > SOIL_MAX_OMEGA_DT
@@ -679,7 +759,7 @@ impl SoilContact {
                 && sd == side
                 && k < shoes
             {
-                out[k] = (s.force_n, s.moment_nm);
+                out[k] = (s.total_force_n(), s.total_moment_nm());
             }
         }
         out
@@ -687,7 +767,7 @@ impl SoilContact {
 
     pub(crate) fn shoe_forces_z_n(&self) -> impl Iterator<Item = (Side, usize, f64)> + '_ {
         self.states().filter_map(|(owner, s)| match owner {
-            SoilOwner::Shoe(side, k) => Some((side, k, s.force_n[2])),
+            SoilOwner::Shoe(side, k) => Some((side, k, s.total_force_n()[2])),
             SoilOwner::Wheel(_) => None,
         })
     }
@@ -789,7 +869,7 @@ impl SoilContact {
         let (mut area, mut fz, mut zsum, mut zmax, mut pmax) = (0.0, 0.0, 0.0, 0.0, 0.0_f64);
         for s in &self.states {
             area += s.contact_area_m2;
-            fz += s.force_n[2];
+            fz += s.total_force_n()[2];
             zsum += s.mean_sinkage_m * s.contact_area_m2;
             zmax = f64::max(zmax, s.max_sinkage_m);
             pmax = pmax.max(s.peak_pressure_pa);

@@ -18,6 +18,7 @@ pub(crate) mod shoe;
 pub(crate) mod side;
 pub(crate) mod sprocket;
 pub(crate) mod start;
+pub(crate) mod tread_friction;
 
 use nalgebra::Vector3;
 use rapier3d_f64::math::{Pose, Vector};
