@@ -299,10 +299,12 @@ pub struct RoadWheel {
     pub twin_gap_m: f64,
 }
 
-/// Default Coulomb friction across the track between a road wheel's rubber tyre and a shoe
-/// (`[track] tread_friction_coefficient`): rubber on steel, dry, is 0.5–0.8. Across the track only:
-/// with frictionless tread balls a vehicle rolled by 0.006° on soil slid sideways on its tracks
-/// (docs/soil.md, "At the solver's defaults").
+/// Default Coulomb friction against a road wheel's side slip on a shoe, over soil
+/// (`[track] tread_friction_coefficient`): rubber on steel, dry, is 0.5–0.8. With frictionless
+/// tread balls a vehicle rolled by 0.006° on soil slid sideways on its tracks (docs/soil.md, "At
+/// the solver's defaults"). On rigid ground the default is 0: there the slide is 7e-6 m/s, and
+/// with the friction the rigid-ground drive-over's pad trace drops out within the wheel passages
+/// (docs/track.md, "Friction across the treads").
 pub const TREAD_FRICTION_COEFFICIENT: f64 = 0.5;
 
 /// The double-pin track of each side (the right mirrors the left).
@@ -349,9 +351,10 @@ pub struct Track {
     pub guide_width_m: f64,
     /// Centre-guide length (along), m.
     pub guide_length_m: f64,
-    /// Coulomb friction across the track between a road wheel's tyre and the shoe under it
-    /// (none along it: the wheel rolls freely there).
-    pub tread_friction_coefficient: f64,
+    /// Coulomb friction against a road wheel's side slip on the shoes under it (none in the
+    /// wheel's plane). None: `TREAD_FRICTION_COEFFICIENT` over soil, 0 on rigid ground
+    /// (`Track::tread_friction`).
+    pub tread_friction_coefficient: Option<f64>,
     /// Rubber bushing stiffness about each pin, N·m/rad (None: free pins).
     pub bushing_stiffness_nm_per_rad: Option<f64>,
     /// Track centre line y (left side), hull coordinates, m.
@@ -424,6 +427,16 @@ pub struct TrackSettle {
 }
 
 impl Track {
+    /// The treads' side-friction coefficient: the scene's, or by default
+    /// `TREAD_FRICTION_COEFFICIENT` over soil and 0 on rigid ground.
+    pub fn tread_friction(&self, over_soil: bool) -> f64 {
+        self.tread_friction_coefficient.unwrap_or(if over_soil {
+            TREAD_FRICTION_COEFFICIENT
+        } else {
+            0.0
+        })
+    }
+
     /// Mass of one shoe plus its connector, kg.
     pub fn link_mass_kg(&self) -> f64 {
         self.shoe_mass_kg + self.connector_mass_kg

@@ -859,8 +859,7 @@ impl Resolver<'_> {
             tread_friction_coefficient: t
                 .tread_friction_coefficient
                 .map(|v| self.non_negative(&format!("{k}.tread_friction_coefficient"), v))
-                .transpose()?
-                .unwrap_or(TREAD_FRICTION_COEFFICIENT),
+                .transpose()?,
             bushing_stiffness_nm_per_rad: t
                 .bushing_stiffness_nm_per_rad
                 .map(|v| self.positive(&format!("{k}.bushing_stiffness_nm_per_rad"), v))

@@ -83,14 +83,12 @@ fn main() {
                         b.linvel().y,
                         b.angvel().y,
                         {
-                            // Roll, pitch and yaw, degrees (small angles).
-                            let ex = *b.rotation() * rapier3d_f64::math::Vector::X;
-                            let ey = *b.rotation() * rapier3d_f64::math::Vector::Y;
-                            [
-                                ey.z.atan2(ey.y).to_degrees(),
-                                (-ex.z).asin().to_degrees(),
-                                ex.y.atan2(ex.x).to_degrees(),
-                            ]
+                            // Roll, pitch and yaw, degrees: R = Rz(yaw)·Ry(pitch)·Rx(roll), as
+                            // the hull's sensors read them.
+                            let (yaw, pitch, roll) = b
+                                .rotation()
+                                .to_euler(rapier3d_f64::parry::glamx::EulerRot::ZYX);
+                            [roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()]
                         }
                     );
                     if let Some(soil) = sim.soil()

@@ -138,13 +138,14 @@ impl Simulation {
             tread_friction: None,
             terrain,
         };
-        if let Some(t) = scene.track.as_ref().filter(|_| !sim.tracks.is_empty())
-            && t.tread_friction_coefficient > 0.0
-        {
-            sim.tread_friction = Some(crate::track::tread_friction::TreadFriction::new(
-                t.tread_friction_coefficient,
-                sim.stations.len(),
-            ));
+        if let Some(t) = scene.track.as_ref().filter(|_| !sim.tracks.is_empty()) {
+            let mu = t.tread_friction(sim.terrain.soil.is_some());
+            if mu > 0.0 {
+                sim.tread_friction = Some(crate::track::tread_friction::TreadFriction::new(
+                    mu,
+                    sim.stations.len(),
+                ));
+            }
         }
         // The drag aids' rates depend on the soil just attached.
         sim.apply_drag_aids();

@@ -232,7 +232,7 @@ fn two_wheel_vehicle() -> (Vehicle, Track) {
         guide_height_m: 0.05,
         guide_width_m: 0.04,
         guide_length_m: 0.05,
-        tread_friction_coefficient: 0.5,
+        tread_friction_coefficient: None,
         bushing_stiffness_nm_per_rad: None,
         centre_y_m: 1.2,
         // The sprocket's pin circle equals the idler's wrapped pin radius: a mirror image.

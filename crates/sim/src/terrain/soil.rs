@@ -239,9 +239,9 @@ pub struct SoilContact {
     /// Per body, the share of its horizontal velocity it kept in the last step
     /// ([`step_retention`]).
     retained: Vec<f64>,
-    /// Per body, its centre of mass and rotation when the grids last saw it, and that step's
-    /// length: the grids take a body's motion from its displacement over the last step.
-    last_poses: Vec<Option<(rapier3d_f64::math::Vector, Rotation, f64)>>,
+    /// Per body, its centre of mass and rotation when the grids last saw it (a step ago: the
+    /// step is fixed): the grids take a body's motion from its displacement over the last step.
+    last_poses: Vec<Option<(rapier3d_f64::math::Vector, Rotation)>>,
     /// Per shoe, the joint to the fixed ground that carries the soil's normal stiffness
     /// implicitly ([`SoilContact::apply`]); `None` for the bare wheels.
     anchors: Vec<Option<ImpulseJointHandle>>,
@@ -420,7 +420,7 @@ impl SoilContact {
             // the shoes' shear at rest (docs/soil.md, "The shear from the displacement").
             let rot = *rb.rotation();
             let (v, w) = match *last {
-                Some((c0, r0, dt0)) if dt0 == dt && dt > 0.0 => {
+                Some((c0, r0)) if dt > 0.0 => {
                     let mut turn = rot * r0.inverse();
                     if turn.w < 0.0 {
                         turn = -turn;
@@ -429,7 +429,7 @@ impl SoilContact {
                 }
                 _ => (rb.linvel(), rb.angvel()),
             };
-            *last = Some((com, rot, dt));
+            *last = Some((com, rot));
             self.shapes.push(shape);
             self.motions.push(RigidMotion {
                 point: Point3::new(com.x, com.y, com.z),

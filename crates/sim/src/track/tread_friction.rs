@@ -2,19 +2,26 @@
 //! a rubber tyre on a shoe holds the wheel sideways, but the treads are frictionless balls (the
 //! statics' wheel path), so without it a vehicle rolled on soil slid across its tracks
 //! (docs/soil.md, "At the solver's defaults").
-//! Each road wheel on a track gets a joint to the shoe that carries most of its load: a velocity
-//! motor across the shoe (its local y) with target 0 and `max_force` = µ × the wheel's load of the
-//! last step, which is Coulomb friction across the track and none along it.
+//! Each road wheel gets a joint to the shoe its treads press on hardest: a velocity motor along
+//! the wheel's axle with target 0 and `max_force` = µ × the treads' normal force on the shoes in
+//! the last step, which is Coulomb friction against side slip and none in the wheel's plane, as a
+//! tyre has. (Across the shoe instead, a wheel sliding along a shoe yawed by θ met a side force of
+//! its speed × θ: up to 35 kN in all on the hybrid's rigid-ground drive. A joint to each shoe
+//! under the wheel came and went with each contact's load, and the M113 on dry sand did not
+//! settle.) The motor is a velocity lock, as contact friction is (docs/track.md, "Friction across
+//! the treads").
 
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::*;
 
 use crate::station::RoadStation;
 
-/// The motor's damping, N·s/m: stiff enough that the friction acts as a velocity lock.
+/// The motor's damping, N·s/m: stiff enough that the friction acts as a velocity lock. Friction
+/// regularised at 1 cm/s (damping µ·N / 0.01 m/s) let the M113 on dry sand creep sideways and not
+/// settle; at rest the lock holds a wheel's side force of a few newtons against µ·N ≈ 10 kN.
 const LOCK_DAMPING_N_S_PER_M: f64 = 1e8;
 
-/// One joint per road wheel, to the shoe under it.
+/// Each road wheel's joint and the shoe it holds to.
 pub(crate) struct TreadFriction {
     mu: f64,
     joints: Vec<Option<(RigidBodyHandle, ImpulseJointHandle)>>,
@@ -28,11 +35,13 @@ impl TreadFriction {
         }
     }
 
-    /// Before the step: move each wheel's joint to the shoe that carried most of its load in the
-    /// last step, anchored below the wheel centre, and cap its force at µ × the wheel's load.
+    /// Before the step: for each wheel, the normal force of its treads on each shoe in the last
+    /// step; its joint moved to the shoe that carries most, anchored below the wheel centre, along
+    /// the axle and capped at µ × the treads' whole normal force (removed when they carry none).
     pub(crate) fn apply(&mut self, world: &mut PhysicsWorld, stations: &[RoadStation]) {
+        let dt = world.integration_parameters.dt;
         for (k, s) in stations.iter().enumerate() {
-            let mut best: Option<(RigidBodyHandle, f64)> = None;
+            let mut loads: Vec<(RigidBodyHandle, f64)> = Vec::new();
             for c in &s.wheel_colliders {
                 for pair in world.narrow_phase.contact_pairs_with(*c) {
                     let other = if pair.collider1 == *c {
@@ -43,15 +52,27 @@ impl TreadFriction {
                     let Some(shoe) = world.colliders[other].parent() else {
                         continue;
                     };
-                    if !world.bodies[shoe].is_dynamic() {
+                    let body = &world.bodies[shoe];
+                    if !body.is_dynamic() || !pair.has_any_active_contact() {
                         continue;
                     }
-                    let f = pair.total_impulse().length();
-                    if f > 0.0 && best.is_none_or(|(_, b)| f > b) {
-                        best = Some((shoe, f));
+                    // The force on the shoe, along its normal (the treads, not the guides).
+                    let sign = if pair.collider2 == other { 1.0 } else { -1.0 };
+                    let ez = body.rotation() * Vector::Z;
+                    let n = -(pair.total_impulse() * (sign / dt)).dot(ez);
+                    if n > 0.0 {
+                        match loads.iter_mut().find(|(b, _)| *b == shoe) {
+                            Some((_, f)) => *f += n,
+                            None => loads.push((shoe, n)),
+                        }
                     }
                 }
             }
+            let total: f64 = loads.iter().map(|(_, n)| n).sum();
+            let best = loads
+                .iter()
+                .copied()
+                .reduce(|a, b| if b.1 > a.1 { b } else { a });
             let Some((shoe, _)) = best else {
                 if let Some((_, j)) = self.joints[k].take() {
                     world.impulse_joints.remove(j, false);
@@ -62,15 +83,16 @@ impl TreadFriction {
                 let (_, j) = self.joints[k].take().expect("a joint");
                 world.impulse_joints.remove(j, false);
             }
+            // Body 1 is the wheel, so that the joint's axes are the wheel's (y the axle).
             let wheel_pose = *world.bodies[s.wheel].position();
-            let shoe_pose = *world.bodies[shoe].position();
             let p = wheel_pose.translation - Vector::new(0.0, 0.0, s.st.wheel.radius_m);
-            let frame1 = Pose::from_translation(shoe_pose.inverse_transform_point(p));
+            let shoe_pose = *world.bodies[shoe].position();
+            let frame1 = Pose::from_translation(wheel_pose.inverse_transform_point(p));
             let frame2 = Pose::from_parts(
-                wheel_pose.inverse_transform_point(p),
-                wheel_pose.rotation.inverse() * shoe_pose.rotation,
+                shoe_pose.inverse_transform_point(p),
+                shoe_pose.rotation.inverse() * wheel_pose.rotation,
             );
-            let max_force = self.mu * s.load_n.max(0.0);
+            let max_force = self.mu * total;
             match self.joints[k] {
                 Some((_, j)) => {
                     let data = &mut world
@@ -79,6 +101,7 @@ impl TreadFriction {
                         .expect("the tread joint")
                         .data;
                     data.set_local_frame1(frame1).set_local_frame2(frame2);
+                    data.set_motor_velocity(JointAxis::LinY, 0.0, LOCK_DAMPING_N_S_PER_M);
                     data.set_motor_max_force(JointAxis::LinY, max_force);
                 }
                 None => {
@@ -90,7 +113,7 @@ impl TreadFriction {
                     joint.set_motor_model(JointAxis::LinY, MotorModel::ForceBased);
                     joint.set_motor_velocity(JointAxis::LinY, 0.0, LOCK_DAMPING_N_S_PER_M);
                     joint.set_motor_max_force(JointAxis::LinY, max_force);
-                    let j = world.impulse_joints.insert(shoe, s.wheel, joint, false);
+                    let j = world.impulse_joints.insert(s.wheel, shoe, joint, false);
                     self.joints[k] = Some((shoe, j));
                 }
             }
