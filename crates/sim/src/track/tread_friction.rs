@@ -6,10 +6,9 @@
 //! the wheel's axle with target 0 and `max_force` = µ × the treads' normal force on the shoes in
 //! the last step, which is Coulomb friction against side slip and none in the wheel's plane, as a
 //! tyre has. (Across the shoe instead, a wheel sliding along a shoe yawed by θ met a side force of
-//! its speed × θ: up to 35 kN in all on the hybrid's rigid-ground drive. A joint to each shoe
-//! under the wheel came and went with each contact's load, and the M113 on dry sand did not
-//! settle.) The motor is a velocity lock, as contact friction is (docs/track.md, "Friction across
-//! the treads").
+//! its speed × θ: up to 35 kN in all on the hybrid's rigid-ground drive.) The motor is a velocity
+//! lock, as contact friction is: regularised at 1 cm/s, per wheel or per shoe under it, it left
+//! the M113 on dry sand unsettled (docs/track.md, "Friction across the treads").
 
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::*;
