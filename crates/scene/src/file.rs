@@ -224,7 +224,8 @@ pub struct TrackFile {
     pub guide_width_m: Option<f64>,
     /// Default 0.4 of the shoe pin spacing.
     pub guide_length_m: Option<f64>,
-    /// Friction across the track between the road wheels' tyres and the shoes (default 0.5).
+    /// Friction against the road wheels' side slip on the shoes (default 0.5 over soil, 0 on
+    /// rigid ground: `Track::tread_friction`).
     pub tread_friction_coefficient: Option<f64>,
     pub bushing_stiffness_nm_per_rad: Option<f64>,
     /// Track centre line, y of the left side in hull coordinates (the right mirrors it).
