@@ -109,9 +109,11 @@ use crate::{
     solve_with_track_tensions, station_load_at,
 };
 
-/// A stalled Newton on the pitching chain is accepted when its force residual is below this
-/// fraction of the load it carries.
-const STALL_TOL_REL: f64 = 1e-6;
+/// A stalled Newton on the pitching chain, or a stalled multiplier loop, is accepted when its force
+/// residual (or the multipliers' change per round) is below this fraction of the load it carries:
+/// it moves the sinkage by some 1e-5 of itself, below a micrometre. (At 1e-6 the paper vehicle on
+/// clay failed at two of 64 chain phases: a residual of 0.28 N, and rounds changing by 0.5 N.)
+const STALL_TOL_REL: f64 = 1e-5;
 
 /// The model's name, as [`SoilTrackEquilibrium::model`] reports it.
 pub const MODEL: &str = "bekker-track-2d: per side a tensioned chain of rigid pitching shoes pinned at the midpoints between them, Bekker loading at each point of a pad (b = track width, pad footprint), rigid road wheels on their arms' spring laws, hull heave/pitch/roll; track forces on the running gear from the statics with the track";
@@ -909,7 +911,11 @@ impl<'a> Links<'a> {
             let tol = tol
                 .max(1e-14 * lam.iter().map(|v| v.abs()).fold(0.0, f64::max))
                 .max(floor);
-            if change <= tol || (round > 20 && change >= last && change <= 1e3 * tol) {
+            // Or stalled within the rounding's reach, or within `STALL_TOL_REL` of the load (the
+            // paper vehicle on clay at one chain phase: 0.5 N of 4e5 N per round at the largest
+            // penalty, the gaps at their rounding).
+            let stalled = (1e3 * tol).max(STALL_TOL_REL * self.scale);
+            if change <= tol || (round > 20 && change >= last && change <= stalled) {
                 return Ok(());
             }
             // Slow rounds (a stiffer contact than the shoe's own soil, or a contact switching):

@@ -568,6 +568,33 @@ fn the_chain_s_phase_moves_the_peak_pressures() {
     }
 }
 
+/// The paper vehicle on clay at the two of 64 chain phases where the pitching solve once stalled
+/// (a Newton residual of 0.28 N; multiplier rounds changing by 0.5 N of a 4e5 N load at the
+/// largest penalty): it solves, and the soil carries the weight within 1e-6. The settle report's
+/// reference failed at the first of them (the paper vehicle on clay started at the surface).
+#[test]
+fn the_pitching_chain_solves_where_its_rounds_once_stalled() {
+    let sc = scene("paper-7wheel-torsion");
+    let pitch = sc.track.as_ref().unwrap().pitch_m;
+    for k in [11, 59] {
+        let offset = (k as f64 / 64.0 - 0.5) * pitch;
+        let eq = solve_on_soil_shoes(
+            &sc,
+            &soil("clayey_soil_thai_38"),
+            &SoilTrackOptions {
+                tension_n: None,
+                shoe_offset_m: offset,
+            },
+            ShoeModel::Pitching,
+        )
+        .unwrap_or_else(|e| panic!("offset {offset:+.4} m: {e}"));
+        assert!(
+            rel(eq.soil_force_n, eq.weight_n) < 1e-6,
+            "offset {offset:+.4} m"
+        );
+    }
+}
+
 /// (3b) A very stiff soil, level shoes ([`ShoeModel::Level`]; pitching shoes, pinned links whose
 /// pads are shorter than the pitch, lever on their pads' ends there, with no bushing to hold them):
 /// the wheel loads approach the statics with the track's at the same tension. Soil `p = k·z` with `k` = 1e11 Pa/m sinks the M113's shoes by a few µm, which moves
