@@ -116,6 +116,13 @@ impl Simulation {
         }
         terrain.soil = attach_soil(&mut world, scene, &terrain, &stations, &tracks)?;
         let pad = choose_pad(scene, &tracks, terrain.pad_source())?;
+        let tread_friction = scene
+            .track
+            .as_ref()
+            .filter(|_| !tracks.is_empty())
+            .map(|t| t.tread_friction(terrain.soil.is_some()))
+            .filter(|&mu| mu > 0.0)
+            .map(|mu| crate::track::tread_friction::TreadFriction::new(mu, stations.len()));
         let mut sim = Simulation {
             world,
             hull,
@@ -135,18 +142,9 @@ impl Simulation {
             time_s: 0.0,
             steps: 0,
             weight_n: G * weight_kg,
-            tread_friction: None,
+            tread_friction,
             terrain,
         };
-        if let Some(t) = scene.track.as_ref().filter(|_| !sim.tracks.is_empty()) {
-            let mu = t.tread_friction(sim.terrain.soil.is_some());
-            if mu > 0.0 {
-                sim.tread_friction = Some(crate::track::tread_friction::TreadFriction::new(
-                    mu,
-                    sim.stations.len(),
-                ));
-            }
-        }
         // The drag aids' rates depend on the soil just attached.
         sim.apply_drag_aids();
         sim.read_arms();

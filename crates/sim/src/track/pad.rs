@@ -269,14 +269,12 @@ pub(crate) fn wheels_on_shoes(
             let steel = link.shoe_colliders[0];
             let pose = *world.bodies[link.shoe].position();
             let ez = pose.rotation * Vector::Z;
-            let mut f = Vector::ZERO;
-            for c in &st.wheel_colliders {
-                if let Some(pair) = world.narrow_phase.contact_pair(steel, *c) {
-                    let sign = if pair.collider2 == steel { 1.0 } else { -1.0 };
-                    f += pair.total_impulse() * (sign / dt);
-                }
-            }
-            let fn_ = -f.dot(ez);
+            let fn_: f64 = st
+                .wheel_colliders
+                .iter()
+                .filter_map(|c| world.narrow_phase.contact_pair(steel, *c))
+                .map(|pair| pressing_force_n(pair, steel, ez, dt))
+                .sum();
             if fn_ > 0.0 {
                 let ex = pose.rotation * Vector::X;
                 out.push(WheelOnShoe {
@@ -289,6 +287,18 @@ pub(crate) fn wheels_on_shoes(
         }
     }
     out
+}
+
+/// The force with which `pair`'s contacts in the last step pressed on `shoe`, one of its
+/// colliders, along `-normal` (the shoe's outward normal `normal`: positive when pressing in), N.
+pub(crate) fn pressing_force_n(
+    pair: &ContactPair,
+    shoe: ColliderHandle,
+    normal: Vector,
+    dt: f64,
+) -> f64 {
+    let sign = if pair.collider2 == shoe { 1.0 } else { -1.0 };
+    -(pair.total_impulse() * (sign / dt)).dot(normal)
 }
 
 /// Which part of its loop shoe `k` (0-based) is in now.

@@ -14,6 +14,7 @@ use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::*;
 
 use crate::station::RoadStation;
+use crate::track::pad::pressing_force_n;
 
 /// The motor's damping, N·s/m: stiff enough that the friction acts as a velocity lock. Friction
 /// regularised at 1 cm/s (damping µ·N / 0.01 m/s) let the M113 on dry sand creep sideways and not
@@ -56,9 +57,7 @@ impl TreadFriction {
                         continue;
                     }
                     // The force on the shoe, along its normal (the treads, not the guides).
-                    let sign = if pair.collider2 == other { 1.0 } else { -1.0 };
-                    let ez = body.rotation() * Vector::Z;
-                    let n = -(pair.total_impulse() * (sign / dt)).dot(ez);
+                    let n = pressing_force_n(pair, other, body.rotation() * Vector::Z, dt);
                     if n > 0.0 {
                         match loads.iter_mut().find(|(b, _)| *b == shoe) {
                             Some((_, f)) => *f += n,
