@@ -1,6 +1,7 @@
 //! Where a run starts: the hull pose and arm angles of the analytic equilibrium, or a level hull
 //! dropped from above the design clearance with every wheel reaching down; with a track, solved for
-//! the vehicle standing on it; on soil, part-way into it.
+//! the vehicle standing on it. On soil a track starts at the soil's undisturbed surface, bare road
+//! wheels part-way into it.
 
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use tracksim_scene::{InitialPose, Scene, SettleSettings, Vehicle};

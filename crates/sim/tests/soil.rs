@@ -49,6 +49,30 @@ fn settle(scene: &Scene) -> (Simulation, SettleReport) {
     (sim, r)
 }
 
+/// A tracked vehicle meets the soil at its undisturbed surface (issue 21, item 1). The soil reads
+/// the bodies' poses before each step, so its first reading is the start pose: the loaded shoes
+/// touch the soil, none deeper than 0.01 mm (the rounding of the loop's layout; measured
+/// 2e-17 m). The former start, half the uniform track's `z_0`, put the M113's shoes 11.9 mm deep.
+#[test]
+fn a_tracked_vehicle_starts_at_the_soils_surface() {
+    let s = at_defaults(on_soil(scene("m113-double-pin"), "sandy_loam_lll_15", 0.05));
+    let options = SimOptions {
+        initial_pose: Some(InitialPose::Statics),
+        ..SimOptions::default()
+    };
+    let mut sim = Simulation::new(&s, &options).expect("build");
+    sim.step().expect("step");
+    let deepest = sim
+        .soil()
+        .expect("soil")
+        .body_states()
+        .map(|(_, st)| st.max_sinkage_m)
+        .fold(0.0, f64::max);
+    println!("deepest shoe at the start: {:.3e} m", deepest);
+    assert!(deepest > 0.0, "no shoe touches the soil");
+    assert!(deepest <= 1e-5, "a shoe starts {deepest} m deep");
+}
+
 /// The step of the bare-wheel runs on soil: the scenes' 1/120 s diverges for the hybrid (its
 /// orifice dampers) and the mixed vehicle, and the M113's light wheels fail the `ω·dt` check.
 const BARE_DT_S: f64 = 1.0 / 240.0;
@@ -108,12 +132,14 @@ fn at_defaults(mut scene: Scene) -> Scene {
     scene
 }
 
-/// Every tracked reference vehicle settles on each soil from the analytic pose (issue 6): every
-/// settle criterion (hull at rest, loads steady within 0.2 % over 0.5 s, shoes at rest, pins within
-/// 0.5 mm) and the soil carrying the weight within 0.5 % (Newton at rest). The mean sinkage is
-/// printed beside the uniform track's `z_0`; it is not asserted (docs/soil.md, "Sinkage against
-/// the uniform track"). At the solver's defaults ([`at_defaults`]). Measured (release): settled at
-/// 2.75–5.76 s, soil reaction within 0.023 %, pins 0.04–0.13 mm.
+/// Every tracked reference vehicle settles on each soil from the analytic pose at the soil's
+/// undisturbed surface (issues 6 and 21): every settle criterion (hull at rest, loads steady within
+/// 0.2 % over 0.5 s, shoes at rest, pins within 0.5 mm) and the soil carrying the weight within
+/// 0.5 % (Newton at rest). The mean sinkage is printed beside the uniform track's `z_0`, and the
+/// share of the load below the soil's memory; neither is asserted (docs/soil.md, "Sinkage against
+/// the uniform track", "The loading path and the soil's memory"). At the solver's defaults
+/// ([`at_defaults`]). Measured (release): settled at 2.85–6.94 s, soil reaction within 0.015 %,
+/// pins 0.043–0.131 mm, load below memory 0–57 %.
 #[test]
 fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() {
     let cases: Vec<(&str, &str)> = [
@@ -301,8 +327,8 @@ fn m113_on_sandy_loam_agrees_with_the_2d_reference_on_a_resolving_grid() {
 /// not from the coupling's per-body sums that the pad reads. Readings where a neighbouring pad
 /// bears on one of those cells are left out (there the node's pressure is the deeper pad's). The
 /// pad lays down after about 0.3 m and L1 rolls over it, so the comparison covers light and
-/// wheel-loaded readings. Measured (release): 179 readings, the largest difference 1.07 % of the
-/// reading, peak 293 kPa.
+/// wheel-loaded readings. Measured (release): 208 readings, the largest difference 0.82 % of the
+/// reading, peak 330 kPa.
 #[test]
 fn on_soil_the_pad_reads_the_node_pressures_under_it() {
     let mut s = tracksim_scene::load(format!(

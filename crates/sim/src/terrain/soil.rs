@@ -710,18 +710,19 @@ impl SoilContact {
         soil.connectors = connectors;
         // Each shoe's ground joint: free, its motors set in every step (`apply`); off until the
         // shoe bears on the soil.
-        if let Some(fixed) = world.colliders[ground].parent() {
-            for (b, anchor) in soil.bodies.iter().zip(&mut soil.anchors) {
-                if let SoilOwner::Shoe(..) = b.owner {
-                    let mut joint = GenericJointBuilder::new(JointAxesMask::empty())
-                        .contacts_enabled(true)
-                        .build();
-                    for axis in [JointAxis::LinZ, JointAxis::AngX, JointAxis::AngY] {
-                        joint.set_motor_model(axis, MotorModel::ForceBased);
-                    }
-                    joint.set_enabled(false);
-                    *anchor = Some(world.impulse_joints.insert(fixed, b.handle, joint, false));
+        let fixed = world.colliders[ground]
+            .parent()
+            .expect("the ground collider is on the terrain's fixed body");
+        for (b, anchor) in soil.bodies.iter().zip(&mut soil.anchors) {
+            if let SoilOwner::Shoe(..) = b.owner {
+                let mut joint = GenericJointBuilder::new(JointAxesMask::empty())
+                    .contacts_enabled(true)
+                    .build();
+                for axis in [JointAxis::LinZ, JointAxis::AngX, JointAxis::AngY] {
+                    joint.set_motor_model(axis, MotorModel::ForceBased);
                 }
+                joint.set_enabled(false);
+                *anchor = Some(world.impulse_joints.insert(fixed, b.handle, joint, false));
             }
         }
         let dt = world.integration_parameters.dt;
@@ -969,19 +970,20 @@ impl SoilContact {
     }
 }
 
-/// Fraction of the closed-form sinkage at which the running gear starts in the soil.
+/// Fraction of the closed-form sinkage at which bare road wheels start in the soil.
 pub const SOIL_START_FRACTION: f64 = 0.5;
 
-/// How far the whole vehicle starts below its rigid-ground start pose on soil, m: half
-/// ([`SOIL_START_FRACTION`]) of the closed-form sinkage under the mean load — of a uniformly loaded
-/// track (`z_0`, half the weight on each track over its first-to-last road wheel span) with a
-/// track, of a rigid wheel (Bekker) under the mean wheel load without one — on the first patch's
-/// soil. Zero without patches.
+/// How far the whole vehicle starts below its rigid-ground start pose on soil, m.
 ///
-/// At the surface Bekker's law gives no support while the springs push with the full static load:
-/// the light wheels then plunge in fast enough to make the explicit dampers blow up. From half the
-/// expected sinkage the soil carries most of the load from the first step. The start leaves a mark
-/// in the soil's memory (docs/soil.md).
+/// With a track, zero: the shoes meet the soil at its undisturbed surface. Their normal stiffness
+/// acts implicitly through their ground joints, so the plunge into soil that gives no support at
+/// the surface is stable, and any start depth would be a pressure that the soil's memory keeps.
+///
+/// Bare road wheels start half ([`SOIL_START_FRACTION`]) of the rigid wheel's closed-form sinkage
+/// (Bekker) under the mean wheel load into the first patch's soil. At the surface Bekker's law
+/// gives no support while the springs push with the full static load: the light wheels then
+/// plunge in fast enough to make their explicit coupling blow up (from the surface, 3 of the 12
+/// bare pairs of the soil test did not settle; docs/soil.md). Zero without patches.
 pub(crate) fn start_sinkage_m(
     scene: &tracksim_scene::Scene,
     statics: &Result<tracksim_statics::Equilibrium, tracksim_statics::StaticsError>,
@@ -989,44 +991,22 @@ pub(crate) fn start_sinkage_m(
     let Some(patch) = scene.terrain.soil_patches.first() else {
         return 0.0;
     };
+    if scene.track.is_some() {
+        return 0.0;
+    }
     let v = &scene.vehicle;
-    let weight = tracksim_suspension::STANDARD_GRAVITY_MPS2
-        * (v.mass_kg() + scene.track.as_ref().map_or(0.0, |t| t.loop_mass_kg()));
-    let z = match &scene.track {
-        Some(t) => {
-            let xs: Vec<f64> = v
-                .stations
-                .iter()
-                .filter(|s| s.side == Side::Left)
-                .map(|s| s.pivot_m.x)
-                .collect();
-            let span = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-                - xs.iter().copied().fold(f64::INFINITY, f64::min);
-            if span <= 0.0 {
-                return 0.0;
-            }
-            tracksim_soil::closed_form::uniform_track_sinkage_m(
-                &patch.soil,
-                t.width_m,
-                span,
-                0.5 * weight,
-            )
-        }
-        None => {
-            let n = v.stations.len().max(1) as f64;
-            let load = statics
-                .as_ref()
-                .map(|eq| eq.stations.iter().map(|s| s.load_n).sum::<f64>() / n)
-                .unwrap_or(weight / n);
-            let w = &v.stations[0].wheel;
-            tracksim_soil::closed_form::rigid_wheel_sinkage_m(
-                &patch.soil,
-                w.width_m,
-                2.0 * w.radius_m,
-                load,
-            )
-        }
-    };
+    let n = v.stations.len().max(1) as f64;
+    let load = statics
+        .as_ref()
+        .map(|eq| eq.stations.iter().map(|s| s.load_n).sum::<f64>() / n)
+        .unwrap_or(tracksim_suspension::STANDARD_GRAVITY_MPS2 * v.mass_kg() / n);
+    let w = &v.stations[0].wheel;
+    let z = tracksim_soil::closed_form::rigid_wheel_sinkage_m(
+        &patch.soil,
+        w.width_m,
+        2.0 * w.radius_m,
+        load,
+    );
     if z.is_finite() {
         SOIL_START_FRACTION * z
     } else {
