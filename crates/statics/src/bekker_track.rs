@@ -33,8 +33,19 @@
 //!   centre. Together they weigh what the statics with the track put on the ground
 //!   (`ground_run_weight_n`), shared equally, so that the loop's weight is counted once.
 //! - **Tension**: `H` is the statics with the track's ground-run tension (the mean of its two
-//!   ends), or, given by the caller, the statics with the track is solved with that tension at both
-//!   strands of both sprockets ([`solve_with_track_tensions`]) and its ground-run tension used.
+//!   ends), from the tensioner's balance **with the chain that the sunk ground run takes up**: a
+//!   run that bends from wheel to wheel is longer than the straight one on rigid ground by
+//!   `Σ (√(ℓ² + Δy²) − ℓ)` over its links (the pins' depths `y`), the mean of the two sides
+//!   ([`SoilTrackEquilibrium::chain_take_up_m`]). The loop is closed on rigid ground with that
+//!   much less chain (every connector shorter by its share), which moves the tensioner and raises
+//!   the tension, and the take-up is solved for (a secant, to 0.1 mm) since the tighter run bends
+//!   less. Against the simulation's idler balance on soil at rest: the paper vehicle 29.3 kN
+//!   against 28.4 kN on sandy loam (20.2 kN without the take-up), the M113 16.1 against 15.9 kN
+//!   (12.5 kN). Where the loop cannot close with the take-up (the hybrid on dry sand and clay), the
+//!   tensioner stands on the end of its travel: the loop is closed there and the strand tension is
+//!   the one at which the run takes up just what is left. Given by the caller, the statics with
+//!   the track is solved with that tension at both strands of both sprockets
+//!   ([`solve_with_track_tensions`]), its ground-run tension used, and no take-up.
 //! - **End conditions** (the choice): the chain leaves the ground run round the end road wheels
 //!   ([`Wrap`]): a shoe beyond an end wheel's centre, within its radius, is wrapped on it, held on
 //!   its circle (level: at the circle's height over its span; pitching: its pad tangent to the
@@ -45,7 +56,7 @@
 //!   beyond the grid are not modelled**: where they are (the wrap's arc up to the strand's tangent
 //!   point, then the strand's line) and what holds them (the strand's tension, shared with the
 //!   idler or sprocket) are the loop's geometry at the sunk pose, which the reference does not
-//!   re-solve. [`SoilTrackSide::pin_depth_m`]'s ends say whether they would reach the soil: on the
+//!   re-solve beyond the ground run's take-up. [`SoilTrackSide::pin_depth_m`]'s ends say whether they would reach the soil: on the
 //!   M113 and the paper vehicle the chain's end pins are 26–145 mm deep, so the next shoe on the
 //!   wrap would start in the soil; on the hybrid on sandy loam and clay they are above it.
 //! - **Road wheels** are rigid circles of radius `R`; the pad bottom directly under a wheel lies
@@ -67,7 +78,8 @@
 //!   wheels, sprockets, idlers, rollers) and the track's forces on the sprockets (and the brake's
 //!   couple), idlers, rollers and on the wheels' strands: **those forces are the statics with the
 //!   track's, held fixed in the world frame** (the soil moves the hull by centimetres and the arms
-//!   by about a degree; the loop's geometry is not re-solved). Both sides are solved; on a
+//!   by about a degree; the loop's geometry is not re-solved, but for the chain that the ground
+//!   run takes up, above). Both sides are solved; on a
 //!   symmetric vehicle the roll comes out 0.
 //!
 //! Per evaluation of a hull pose, each side is an inner problem: for given wheel sinkages the
@@ -82,8 +94,8 @@
 //!
 //! Not modelled: unloading (`K_e`; the load is monotonic), shear and the soil's horizontal force
 //! (and the contact force's horizontal part on a tilted pad), the strands' shoes beyond the wrapped
-//! ones, bulldozing, the loop's geometry at the sunk pose (the track's forces are the rigid-ground
-//! ones). On a very stiff soil the pitching chain is not the statics with the track: pinned links
+//! ones, bulldozing, the loop's geometry at the sunk pose beyond the ground run's take-up (the
+//! track's forces are the rigid-ground ones with that take-up). On a very stiff soil the pitching chain is not the statics with the track: pinned links
 //! whose pads are shorter than the pitch lever on their pads' ends.
 //!
 //! Measured (tests `crates/statics/tests/bekker_track.rs`): the plate and the uniformly loaded
@@ -1357,6 +1369,10 @@ pub struct SoilTrackEquilibrium {
     pub rigid_clearance_m: f64,
     /// The rigid-ground statics with the track's pitch, rad.
     pub rigid_pitch_rad: f64,
+    /// The chain that the sunk ground run takes up beyond a straight run, the mean of the sides,
+    /// m: with the tensioner's tension the loop was closed with that much less (0 with a given
+    /// tension).
+    pub chain_take_up_m: f64,
     /// Mean sinkage over the loaded shoes (sinkage > 0), area-weighted, m.
     pub mean_sinkage_m: f64,
     /// Largest sinkage of a shoe, m.
@@ -1561,21 +1577,203 @@ pub fn solve_on_soil_shoes(
         return Err(invalid("the shoe offset must be finite"));
     }
     let vehicle = &scene.vehicle;
-    let rigid: TrackEquilibrium = match options.tension_n {
-        None => solve_with_track(vehicle, track)?,
+    match options.tension_n {
+        None => {
+            let nominal = solve_with_track(vehicle, track)?;
+            solve_with_take_up(scene, soil, options, shoe_model, &nominal)
+        }
         Some(t) if t.is_finite() && t > 0.0 => {
             let s = StrandTensions {
                 top_n: t,
                 bottom_n: t,
             };
-            solve_with_track_tensions(vehicle, track, PerSideStrandTensions { left: s, right: s })?
+            let rigid = solve_with_track_tensions(
+                vehicle,
+                track,
+                PerSideStrandTensions { left: s, right: s },
+            )?;
+            solve_on_loop(scene, soil, options, shoe_model, &rigid, &rigid, 0.0)
         }
-        Some(t) => {
-            return Err(invalid(format!(
-                "the tension must be positive and finite, got {t}"
-            )));
+        Some(t) => Err(invalid(format!(
+            "the tension must be positive and finite, got {t}"
+        ))),
+    }
+}
+
+/// The chain that a side's ground run takes up beyond a straight run, m: its links' length along
+/// the pins' depths less their horizontal pitch (`pin_depth_m`, one pitch apart).
+fn ground_run_take_up_m(side: &SoilTrackSide, pitch_m: f64) -> f64 {
+    side.pin_depth_m
+        .windows(2)
+        .map(|w| (pitch_m.powi(2) + (w[1] - w[0]).powi(2)).sqrt() - pitch_m)
+        .sum()
+}
+
+/// The mean over the sides of [`ground_run_take_up_m`], m.
+fn mean_take_up_m(eq: &SoilTrackEquilibrium, pitch_m: f64) -> f64 {
+    eq.sides
+        .iter()
+        .map(|s| ground_run_take_up_m(s, pitch_m))
+        .sum::<f64>()
+        / eq.sides.len() as f64
+}
+
+/// The secant's next point on `g = 0` through `(x0, g0)` and `(x1, g1)`, or `fallback` where the
+/// two are level.
+fn secant_step(x0: f64, g0: f64, x1: f64, g1: f64, fallback: f64) -> f64 {
+    if g1 != g0 {
+        x1 - g1 * (x1 - x0) / (g1 - g0)
+    } else {
+        fallback
+    }
+}
+
+/// The loop's take-up converged when it moves by less than this, m (on a 1 MN/m tensioner,
+/// about 50 N of tension).
+const TAKE_UP_TOL_M: f64 = 1e-4;
+
+/// The track's forces from the tensioner's balance with the chain that the sunk ground run takes
+/// up: the loop closed on the rigid ground with that much less chain (the mean of the sides,
+/// shared by every link), solved for the take-up that the soil's equilibrium gives back (a
+/// secant on `take_up(x) − x`, from `x = 0`: the rigid ground's tension). Where the loop cannot
+/// close with that take-up, the tensioner is on the end of its travel: the loop is closed at
+/// the largest take-up it allows, and the tension is what makes the ground run take up just that
+/// ([`solve_at_travel_end`]).
+fn solve_with_take_up(
+    scene: &Scene,
+    soil: &Soil,
+    options: &SoilTrackOptions,
+    shoe_model: ShoeModel,
+    nominal: &TrackEquilibrium,
+) -> Result<SoilTrackEquilibrium, StaticsError> {
+    let pitch = scene.track.as_ref().expect("a tracked scene").pitch_m;
+    let at =
+        |x: f64, rigid: &TrackEquilibrium| -> Result<(SoilTrackEquilibrium, f64), StaticsError> {
+            let eq = solve_on_loop(scene, soil, options, shoe_model, rigid, nominal, x)?;
+            let g = mean_take_up_m(&eq, pitch) - x;
+            Ok((eq, g))
+        };
+    let (mut x0, (mut eq, mut g0)) = (0.0, at(0.0, nominal)?);
+    // Half the rigid tension's take-up first (the tighter loop takes up less).
+    let mut x1 = 0.5 * g0.max(0.0);
+    for _ in 0..12 {
+        if g0.abs() <= TAKE_UP_TOL_M {
+            return Ok(eq);
         }
+        let Ok(rigid) = loop_with_take_up(scene, x1) else {
+            // Past the tensioner's travel: if the take-up there still asks for more, the loop
+            // ends on the travel's end.
+            let x_end = travel_end_take_up_m(scene, x0, x1);
+            let (eq_end, g_end) = at(x_end, &loop_with_take_up(scene, x_end)?)?;
+            if g_end > 0.0 {
+                return solve_at_travel_end(scene, soil, options, shoe_model, nominal, x_end);
+            }
+            (eq, x1) = (eq_end, x_end);
+            if g_end.abs() <= TAKE_UP_TOL_M {
+                return Ok(eq);
+            }
+            let x2 = secant_step(x0, g0, x1, g_end, x1 + g_end);
+            (x0, g0, x1) = (x1, g_end, x2.max(0.0));
+            continue;
+        };
+        let (eq1, g1) = at(x1, &rigid)?;
+        eq = eq1;
+        if g1.abs() <= TAKE_UP_TOL_M {
+            return Ok(eq);
+        }
+        let x2 = secant_step(x0, g0, x1, g1, x1 + g1);
+        (x0, g0, x1) = (x1, g1, x2.max(0.0));
+    }
+    Err(invalid(
+        "the chain taken up by the sunk ground run did not converge in 12 rounds",
+    ))
+}
+
+/// The statics with the track on rigid ground, the loop closed with `take_up_m` less chain.
+fn loop_with_take_up(scene: &Scene, take_up_m: f64) -> Result<TrackEquilibrium, StaticsError> {
+    let track = scene.track.as_ref().expect("a tracked scene");
+    let mut shorter = track.clone();
+    shorter.connector_pin_spacing_m -= take_up_m / track.shoes_per_side as f64;
+    solve_with_track(&scene.vehicle, &shorter)
+}
+
+/// The largest take-up in `[closes, fails]` with which the loop still closes (the tensioner's
+/// travel), to [`TAKE_UP_TOL_M`], by bisection.
+fn travel_end_take_up_m(scene: &Scene, mut closes: f64, mut fails: f64) -> f64 {
+    while fails - closes > TAKE_UP_TOL_M {
+        let mid = 0.5 * (closes + fails);
+        if loop_with_take_up(scene, mid).is_ok() {
+            closes = mid;
+        } else {
+            fails = mid;
+        }
+    }
+    closes
+}
+
+/// The tensioner on the end of its travel with the loop closed at take-up `x_end`: the strand
+/// tension (both strands, a secant from the tensioner's at the travel's end) at which the sunk
+/// ground run takes up `x_end`.
+fn solve_at_travel_end(
+    scene: &Scene,
+    soil: &Soil,
+    options: &SoilTrackOptions,
+    shoe_model: ShoeModel,
+    nominal: &TrackEquilibrium,
+    x_end: f64,
+) -> Result<SoilTrackEquilibrium, StaticsError> {
+    let track = scene.track.as_ref().expect("a tracked scene");
+    let mut shorter = track.clone();
+    shorter.connector_pin_spacing_m -= x_end / track.shoes_per_side as f64;
+    let at = |t: f64| -> Result<(SoilTrackEquilibrium, f64), StaticsError> {
+        let s = StrandTensions {
+            top_n: t,
+            bottom_n: t,
+        };
+        let rigid = solve_with_track_tensions(
+            &scene.vehicle,
+            &shorter,
+            PerSideStrandTensions { left: s, right: s },
+        )?;
+        let eq = solve_on_loop(scene, soil, options, shoe_model, &rigid, nominal, x_end)?;
+        let g = mean_take_up_m(&eq, track.pitch_m) - x_end;
+        Ok((eq, g))
     };
+    let rigid = loop_with_take_up(scene, x_end)?;
+    let mut t0 = rigid
+        .sides
+        .iter()
+        .map(|s| s.bottom_strand_tension_n)
+        .sum::<f64>()
+        / rigid.sides.len() as f64;
+    let (mut eq, mut g0) = at(t0)?;
+    let mut t1 = 1.2 * t0;
+    for _ in 0..12 {
+        if g0.abs() <= TAKE_UP_TOL_M {
+            return Ok(eq);
+        }
+        let (eq1, g1) = at(t1)?;
+        let t2 = secant_step(t0, g0, t1, g1, 1.2 * t1);
+        (eq, t0, g0, t1) = (eq1, t1, g1, t2.max(0.5 * t1));
+    }
+    Err(invalid(
+        "the tension with the tensioner on the end of its travel did not converge in 12 rounds",
+    ))
+}
+
+/// The vehicle on the soil with the track's forces of `rigid` (the loop closed with `take_up_m`
+/// less chain); the hull's sinkage against `nominal`, the statics with the track on rigid ground.
+fn solve_on_loop(
+    scene: &Scene,
+    soil: &Soil,
+    options: &SoilTrackOptions,
+    shoe_model: ShoeModel,
+    rigid: &TrackEquilibrium,
+    nominal: &TrackEquilibrium,
+    take_up_m: f64,
+) -> Result<SoilTrackEquilibrium, StaticsError> {
+    let track = scene.track.as_ref().expect("a tracked scene");
+    let vehicle = &scene.vehicle;
     let rpose = rigid.equilibrium.pose;
     let rrot = rpose.rotation();
     let world = |f: [f64; 2]| rrot * Vector3::new(f[0], 0.0, f[1]);
@@ -1772,9 +1970,10 @@ pub fn solve_on_soil_shoes(
         sides: out_sides,
         stations,
         hull: pose,
-        hull_sinkage_m: rpose.clearance_m - pose.clearance_m,
-        rigid_clearance_m: rpose.clearance_m,
-        rigid_pitch_rad: rpose.pitch_rad,
+        hull_sinkage_m: nominal.equilibrium.pose.clearance_m - pose.clearance_m,
+        rigid_clearance_m: nominal.equilibrium.pose.clearance_m,
+        rigid_pitch_rad: nominal.equilibrium.pose.pitch_rad,
+        chain_take_up_m: take_up_m,
         mean_sinkage_m,
         max_sinkage_m,
         max_pressure_pa,

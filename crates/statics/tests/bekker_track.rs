@@ -568,6 +568,56 @@ fn the_chain_s_phase_moves_the_peak_pressures() {
     }
 }
 
+/// The ground run's take-up: the paper vehicle on sandy loam, tension from the tensioner. The
+/// chain removed from the loop is what the converged run takes up by its pins' depths,
+/// `Σ (√(ℓ² + Δy²) − ℓ)` per side, within the iteration's 0.1 mm; the ground run's tension is
+/// the statics with the track on rigid ground with that much less chain (every connector shorter
+/// by its share), and above the rigid ground's with the full chain.
+#[test]
+fn the_sunk_ground_run_takes_up_chain_from_the_tensioner() {
+    let sc = scene("paper-7wheel-torsion");
+    let track = sc.track.clone().unwrap();
+    let eq = solve_on_soil(&sc, &soil("sandy_loam_lll_15"), None).unwrap();
+    let p = track.pitch_m;
+    let take_up: Vec<f64> = eq
+        .sides
+        .iter()
+        .map(|s| {
+            s.pin_depth_m
+                .windows(2)
+                .map(|w| (p * p + (w[1] - w[0]).powi(2)).sqrt() - p)
+                .sum()
+        })
+        .collect();
+    let mean = take_up.iter().sum::<f64>() / take_up.len() as f64;
+    println!(
+        "take-up {:.1} mm (sides {:.1}, {:.1} mm), ground-run tension {:.0} N",
+        1e3 * eq.chain_take_up_m,
+        1e3 * take_up[0],
+        1e3 * take_up[1],
+        eq.ground_run_tension_n[0]
+    );
+    assert!(
+        (mean - eq.chain_take_up_m).abs() <= 1e-4,
+        "{mean} vs {}",
+        eq.chain_take_up_m
+    );
+    let mut shorter = track.clone();
+    shorter.connector_pin_spacing_m -= eq.chain_take_up_m / track.shoes_per_side as f64;
+    let rigid = tracksim_statics::solve_with_track(&sc.vehicle, &shorter).unwrap();
+    let nominal = tracksim_statics::solve_with_track(&sc.vehicle, &track).unwrap();
+    let h = |r: &tracksim_statics::TrackEquilibrium| {
+        0.5 * (r.sides[0].ground_run_tension_n[0] + r.sides[0].ground_run_tension_n[1])
+    };
+    assert!(rel(eq.ground_run_tension_n[0], h(&rigid)) < 1e-9);
+    assert!(
+        h(&rigid) > h(&nominal) + 1000.0,
+        "{} vs {}",
+        h(&rigid),
+        h(&nominal)
+    );
+}
+
 /// The paper vehicle on clay at the two of 64 chain phases where the pitching solve once stalled
 /// (a Newton residual of 0.28 N; multiplier rounds changing by 0.5 N of a 4e5 N load at the
 /// largest penalty): it solves, and the soil carries the weight within 1e-6. The settle report's
