@@ -196,8 +196,8 @@ fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() 
 /// surface: every settle criterion (hull at rest, loads steady within 0.2 % over 0.5 s, shoes at
 /// rest, pins within 0.5 mm at the solver's defaults) and the soil carrying the weight within
 /// 0.5 %. Measured (release): settled at 2.85 s, pins 0.075 mm, mean sinkage 19.4 mm against the
-/// uniform track's 16.6 mm; against the 2D reference +6.8 % mean sinkage, 16.2 % RMS per shoe,
-/// +2.0 % peak pressure, +1.1 mm hull. It failed (loads drifting 14 %, wheels turning at 0.1–0.2 rad/s) before
+/// uniform track's 16.6 mm; against the 2D reference +6.9 % mean sinkage, 16.1 % RMS per shoe,
+/// +2.2 % peak pressure, +1.1 mm hull. It failed (loads drifting 14 %, wheels turning at 0.1–0.2 rad/s) before
 /// the wheels' spin damping aid (`SettlingAids::wheel_spin_damping_per_s`).
 #[test]
 fn tracked_paper_vehicle_settles_on_sandy_loam() {
@@ -284,7 +284,7 @@ fn tracked_paper_vehicle_settles_on_sandy_loam() {
 /// (`tracksim_statics::bekker_track`, pitching shoes; issue 21, item 3): the M113 on sandy loam
 /// with nodes every 0.0125 m, an eighth of its 0.11 m pads. The bounds are issue 21's: mean shoe
 /// sinkage within 5 %, peak pad pressure within 10 %, hull sinkage within 5 mm. Measured
-/// (release): −3.6 %, −2.9 %, +0.5 mm (RMS per shoe 10.5 %, above the issue's 10 %: not
+/// (release): −3.6 %, −2.5 %, +0.4 mm (RMS per shoe 10.4 %, above the issue's 10 %: not
 /// asserted), the reference's tension with its ground run's take-up (−4.3 %, −8.7 %, −0.8 mm and
 /// 13.2 % at the rigid ground's tension).
 /// At the soil tests' 0.05 m the same vehicle is −1 % and +0.8 mm off since the pads bear by the

@@ -43,7 +43,8 @@
 //!   against 28.4 kN on sandy loam (20.2 kN without the take-up), the M113 16.1 against 15.9 kN
 //!   (12.5 kN). Where the loop cannot close with the take-up (the hybrid on dry sand and clay), the
 //!   tensioner stands on the end of its travel: the loop is closed there and the strand tension is
-//!   the one at which the run takes up just what is left. Given by the caller, the statics with
+//!   the one at which the run takes up just what is left ([`SoilTrackOptions::take_up`]; without
+//!   it, the rigid ground's loop). Given by the caller, the statics with
 //!   the track is solved with that tension at both strands of both sprockets
 //!   ([`solve_with_track_tensions`]), its ground-run tension used, and no take-up.
 //! - **End conditions** (the choice): the chain leaves the ground run round the end road wheels
@@ -1300,6 +1301,10 @@ pub struct SoilTrackOptions {
     pub tension_n: Option<f64>,
     /// Shift of the shoe grid along the ground from its default (centred on the ground run), m.
     pub shoe_offset_m: f64,
+    /// With the tensioner's tension (`tension_n: None`): close the loop with the chain that the
+    /// sunk ground run takes up (the reference the settle report compares with). `false`: the
+    /// rigid ground's loop, a quarter of the cost.
+    pub take_up: bool,
 }
 
 /// One side of the vehicle on the soil.
@@ -1396,7 +1401,7 @@ pub struct SoilTrackEquilibrium {
 }
 
 /// [`solve_on_soil_with`] with the default shoe grid and the given strand tension (`None`: the
-/// statics with the track's).
+/// statics with the track's, its loop closed with the chain the sunk run takes up).
 pub fn solve_on_soil(
     scene: &Scene,
     soil: &Soil,
@@ -1407,6 +1412,7 @@ pub fn solve_on_soil(
         soil,
         &SoilTrackOptions {
             tension_n,
+            take_up: true,
             ..Default::default()
         },
     )
@@ -1580,7 +1586,11 @@ pub fn solve_on_soil_shoes(
     match options.tension_n {
         None => {
             let nominal = solve_with_track(vehicle, track)?;
-            solve_with_take_up(scene, soil, options, shoe_model, &nominal)
+            if options.take_up {
+                solve_with_take_up(scene, soil, options, shoe_model, &nominal)
+            } else {
+                solve_on_loop(scene, soil, options, shoe_model, &nominal, &nominal, 0.0)
+            }
         }
         Some(t) if t.is_finite() && t > 0.0 => {
             let s = StrandTensions {
@@ -1654,8 +1664,9 @@ fn solve_with_take_up(
             Ok((eq, g))
         };
     let (mut x0, (mut eq, mut g0)) = (0.0, at(0.0, nominal)?);
-    // Half the rigid tension's take-up first (the tighter loop takes up less).
-    let mut x1 = 0.5 * g0.max(0.0);
+    // Three quarters of the rigid tension's take-up first: the tighter loop takes up less (at
+    // the fixed point 0.72–0.84 of it on the reference vehicles).
+    let mut x1 = 0.75 * g0.max(0.0);
     for _ in 0..12 {
         if g0.abs() <= TAKE_UP_TOL_M {
             return Ok(eq);

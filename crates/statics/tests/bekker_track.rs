@@ -536,6 +536,7 @@ fn the_chain_s_phase_moves_the_peak_pressures() {
                 &SoilTrackOptions {
                     tension_n: None,
                     shoe_offset_m: 0.25 * q as f64 * pitch,
+                    take_up: false,
                 },
                 ShoeModel::Pitching,
             )
@@ -634,6 +635,7 @@ fn the_pitching_chain_solves_where_its_rounds_once_stalled() {
             &SoilTrackOptions {
                 tension_n: None,
                 shoe_offset_m: offset,
+                take_up: false,
             },
             ShoeModel::Pitching,
         )
@@ -679,6 +681,7 @@ fn on_a_very_stiff_soil_the_loads_are_the_statics_with_the_track() {
             &SoilTrackOptions {
                 tension_n: tension,
                 shoe_offset_m: 0.0,
+                take_up: false,
             },
             ShoeModel::Level,
         )

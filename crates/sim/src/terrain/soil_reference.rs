@@ -109,19 +109,21 @@ pub(crate) fn compare(
         return Err("the patches hold different soils; the reference takes one".into());
     }
     let pitch = track.pitch_m;
-    let solve = |offset: f64| {
+    let solve = |offset: f64, take_up: bool| {
         solve_on_soil_with(
             scene,
             soil,
             &SoilTrackOptions {
                 tension_n: None,
                 shoe_offset_m: offset,
+                take_up,
             },
         )
         .map_err(|e| format!("the 2D reference did not solve: {e}"))
     };
-    // The chain's phase: the median of the paired shoes' offsets from the default grid.
-    let first = solve(0.0)?;
+    // The chain's phase: the median of the paired shoes' offsets from the default grid (its
+    // positions do not depend on the tension: the rigid ground's loop is enough).
+    let first = solve(0.0, false)?;
     let mut dx: Vec<f64> = Vec::new();
     for s in &first.sides {
         let shoes = &sim.shoes[side_index(s.side)];
@@ -134,7 +136,7 @@ pub(crate) fn compare(
     }
     dx.sort_by(f64::total_cmp);
     let offset = dx[dx.len() / 2];
-    let eq = solve(offset)?;
+    let eq = solve(offset, true)?;
     Ok((reference(&eq, offset), against(&eq, sim, pitch)))
 }
 
