@@ -1674,10 +1674,12 @@ fn solve_with_take_up(
         let Ok(rigid) = loop_with_take_up(scene, x1) else {
             // Past the tensioner's travel: if the take-up there still asks for more, the loop
             // ends on the travel's end.
-            let x_end = travel_end_take_up_m(scene, x0, x1);
-            let (eq_end, g_end) = at(x_end, &loop_with_take_up(scene, x_end)?)?;
+            let (x_end, rigid_end) = travel_end_take_up_m(scene, x0, x1)?;
+            let (eq_end, g_end) = at(x_end, &rigid_end)?;
             if g_end > 0.0 {
-                return solve_at_travel_end(scene, soil, options, shoe_model, nominal, x_end);
+                return solve_at_travel_end(
+                    scene, soil, options, shoe_model, nominal, x_end, &rigid_end,
+                );
             }
             (eq, x1) = (eq_end, x_end);
             if g_end.abs() <= TAKE_UP_TOL_M {
@@ -1702,29 +1704,37 @@ fn solve_with_take_up(
 
 /// The statics with the track on rigid ground, the loop closed with `take_up_m` less chain.
 fn loop_with_take_up(scene: &Scene, take_up_m: f64) -> Result<TrackEquilibrium, StaticsError> {
-    let track = scene.track.as_ref().expect("a tracked scene");
-    let mut shorter = track.clone();
-    shorter.connector_pin_spacing_m -= take_up_m / track.shoes_per_side as f64;
-    solve_with_track(&scene.vehicle, &shorter)
+    solve_with_track(&scene.vehicle, &shorter_chain(scene, take_up_m))
+}
+
+/// The scene's track with `take_up_m` less chain, every connector shorter by its share.
+fn shorter_chain(scene: &Scene, take_up_m: f64) -> tracksim_scene::Track {
+    let mut shorter = scene.track.clone().expect("a tracked scene");
+    shorter.connector_pin_spacing_m -= take_up_m / shorter.shoes_per_side as f64;
+    shorter
 }
 
 /// The largest take-up in `[closes, fails]` with which the loop still closes (the tensioner's
-/// travel), to [`TAKE_UP_TOL_M`], by bisection.
-fn travel_end_take_up_m(scene: &Scene, mut closes: f64, mut fails: f64) -> f64 {
+/// travel), to [`TAKE_UP_TOL_M`], by bisection, and the loop closed with it.
+fn travel_end_take_up_m(
+    scene: &Scene,
+    mut closes: f64,
+    mut fails: f64,
+) -> Result<(f64, TrackEquilibrium), StaticsError> {
+    let mut closed = loop_with_take_up(scene, closes)?;
     while fails - closes > TAKE_UP_TOL_M {
         let mid = 0.5 * (closes + fails);
-        if loop_with_take_up(scene, mid).is_ok() {
-            closes = mid;
-        } else {
-            fails = mid;
+        match loop_with_take_up(scene, mid) {
+            Ok(rigid) => (closes, closed) = (mid, rigid),
+            Err(_) => fails = mid,
         }
     }
-    closes
+    Ok((closes, closed))
 }
 
-/// The tensioner on the end of its travel with the loop closed at take-up `x_end`: the strand
-/// tension (both strands, a secant from the tensioner's at the travel's end) at which the sunk
-/// ground run takes up `x_end`.
+/// The tensioner on the end of its travel with the loop closed at take-up `x_end` (`rigid`): the
+/// strand tension (both strands, a secant from the tensioner's at the travel's end) at which the
+/// sunk ground run takes up `x_end`.
 fn solve_at_travel_end(
     scene: &Scene,
     soil: &Soil,
@@ -1732,10 +1742,10 @@ fn solve_at_travel_end(
     shoe_model: ShoeModel,
     nominal: &TrackEquilibrium,
     x_end: f64,
+    rigid: &TrackEquilibrium,
 ) -> Result<SoilTrackEquilibrium, StaticsError> {
-    let track = scene.track.as_ref().expect("a tracked scene");
-    let mut shorter = track.clone();
-    shorter.connector_pin_spacing_m -= x_end / track.shoes_per_side as f64;
+    let pitch = scene.track.as_ref().expect("a tracked scene").pitch_m;
+    let shorter = shorter_chain(scene, x_end);
     let at = |t: f64| -> Result<(SoilTrackEquilibrium, f64), StaticsError> {
         let s = StrandTensions {
             top_n: t,
@@ -1747,10 +1757,9 @@ fn solve_at_travel_end(
             PerSideStrandTensions { left: s, right: s },
         )?;
         let eq = solve_on_loop(scene, soil, options, shoe_model, &rigid, nominal, x_end)?;
-        let g = mean_take_up_m(&eq, track.pitch_m) - x_end;
+        let g = mean_take_up_m(&eq, pitch) - x_end;
         Ok((eq, g))
     };
-    let rigid = loop_with_take_up(scene, x_end)?;
     let mut t0 = rigid
         .sides
         .iter()
