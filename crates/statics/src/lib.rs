@@ -11,7 +11,9 @@
 //!   level at a target clearance, for given loads or with the smallest change from the scene's angles.
 //! - [`bekker_track`]: an independent 2D reference for the vehicle at rest on its tracks on Bekker
 //!   soil (issue 21): each side's ground run a tensioned chain of rigid shoes on Bekker loading
-//!   under rigid road wheels, each wheel on its arm's spring law, the hull in heave, pitch and roll.
+//!   under rigid road wheels, each wheel on its arm's spring law, the hull in heave, pitch and roll;
+//!   and the same vehicle creeping forward quasi-statically on a soil that remembers (`K_e`
+//!   unloading), [`bekker_track::creep_on_soil`].
 //!
 //! Kinematics: hull coordinates as in [`tracksim_scene::Hull`]; the hull pose is the world height of
 //! the hull origin (the belly centre, so it is the clearance), the pitch (about y, ISO 8855: positive

@@ -8,8 +8,9 @@ use tracksim_scene::Scene;
 use tracksim_soil::Soil;
 use tracksim_soil::closed_form::uniform_track_sinkage_m;
 use tracksim_statics::bekker_track::{
-    GroundRun, RunWheel, ShoeModel, SoilTrackEquilibrium, SoilTrackOptions, WheelState, Wrap,
-    solve_ground_run, solve_ground_run_with, solve_on_soil, solve_on_soil_shoes,
+    CreepOptions, GroundRun, MEMORY_POINTS, RunWheel, ShoeModel, SoilTrackEquilibrium,
+    SoilTrackOptions, WheelState, Wrap, creep_on_soil, solve_ground_run,
+    solve_ground_run_remembering, solve_ground_run_with, solve_on_soil, solve_on_soil_shoes,
 };
 use tracksim_statics::{
     PerSideStrandTensions, StaticsError, StrandTensions, solve_with_track,
@@ -516,6 +517,122 @@ fn a_centred_load_gives_no_pitch() {
     }
 }
 
+/// (8a) A shoe on a soil that remembers, under a centred wheel: loaded from the undisturbed soil
+/// it sinks as Bekker's plate, `z₁ = (W₁/(A·k))^(1/n)`; with that depth remembered and a lighter
+/// load `W₂` it stands on the unloading–reloading line, `z₁ − (W₁ − W₂)/(A·K_e)`; loaded past its
+/// memory, `W₃ > W₁`, it is on Bekker's branch again, `(W₃/(A·k))^(1/n)`. The pad is level, so
+/// the midpoint rule over its points is exact.
+#[test]
+fn a_remembering_shoe_unloads_on_k_e_and_reloads_past_its_memory_on_bekker() {
+    for name in SOILS {
+        let s = soil(name);
+        let (l, b, w1) = (0.15, 0.38, 8_000.0);
+        let (area, k, k_e) = (l * b, s.k_c / b + s.k_phi, s.unloading_stiffness_pa_per_m);
+        let run = GroundRun {
+            shoe_x_m: vec![0.2],
+            shoe_weight_n: vec![0.0],
+            pad_length_m: l,
+            width_m: b,
+            tension_n: 0.0,
+        };
+        let wheel = RunWheel {
+            radius_m: 0.3,
+            wrap: Wrap::None,
+        };
+        let solve = |w: f64, memory: f64| {
+            solve_ground_run_remembering(
+                &run,
+                &s,
+                &[wheel],
+                &[vec![memory; MEMORY_POINTS]],
+                |_, _| {
+                    Ok(WheelState {
+                        load_n: w,
+                        x_m: 0.2,
+                    })
+                },
+            )
+            .unwrap()
+            .shoe_sinkage_m[0]
+        };
+        let z1 = (w1 / (area * k)).powf(1.0 / s.n);
+        let fresh = solve(w1, 0.0);
+        let (w2, w3) = (0.4 * w1, 1.5 * w1);
+        let z2 = z1 - (w1 - w2) / (area * k_e);
+        let z3 = (w3 / (area * k)).powf(1.0 / s.n);
+        let (unloaded, reloaded) = (solve(w2, z1), solve(w3, z1));
+        println!(
+            "{name}: fresh {:.6} mm (closed form {:.6}), unloaded {:.6} mm ({:.6}), past the memory {:.6} mm ({:.6})",
+            fresh * 1e3,
+            z1 * 1e3,
+            unloaded * 1e3,
+            z2 * 1e3,
+            reloaded * 1e3,
+            z3 * 1e3
+        );
+        assert!(rel(fresh, z1) < 1e-9, "{name}: {fresh} vs {z1}");
+        assert!(rel(unloaded, z2) < 1e-9, "{name}: {unloaded} vs {z2}");
+        assert!(rel(reloaded, z3) < 1e-9, "{name}: {reloaded} vs {z3}");
+    }
+}
+
+/// (8b) Off its centre, on the unloading–reloading line the remembering soil is a Winkler one of
+/// modulus `K_e` from the rebound depth `z_r = z_m − p_m/K_e`: a shoe remembering a uniform depth
+/// `z_m`, under a load `W` at `e` that keeps the whole pad between `z_r` and `z_m`, stands at
+/// `z_r + W/(K_e·b·l)` at its centre and slopes `12·W·x_c/(K_e·b·l³)` (the rigid plate on a
+/// Winkler soil in full contact; `x_c` the contact point). The midpoint rule over the
+/// `MEMORY_POINTS` points integrates the moment's `ξ²` short by `1/N²`: the slope within 2e-3.
+#[test]
+fn off_its_centre_a_remembering_shoe_tilts_as_a_plate_on_k_e() {
+    let s = soil("sandy_loam_lll_15");
+    let (l, b, r, w) = (0.16, 0.58, 0.05, 4_000.0);
+    let k_e = s.unloading_stiffness_pa_per_m;
+    let z_m = 0.05;
+    let z_r = z_m - s.bekker_pressure_pa(b, z_m) / k_e;
+    let run = GroundRun {
+        shoe_x_m: vec![0.0],
+        shoe_weight_n: vec![0.0],
+        pad_length_m: l,
+        width_m: b,
+        tension_n: 0.0,
+    };
+    let wheel = RunWheel {
+        radius_m: r,
+        wrap: Wrap::None,
+    };
+    for e in [0.0, 0.01, -0.02] {
+        let sol = solve_ground_run_remembering(
+            &run,
+            &s,
+            &[wheel],
+            &[vec![z_m; MEMORY_POINTS]],
+            |_, _| Ok(WheelState { load_n: w, x_m: e }),
+        )
+        .unwrap();
+        let kb = k_e * b;
+        let (mut z0, mut theta) = (0.0, 0.0);
+        for _ in 0..100 {
+            let xc: f64 = e - r * theta / (1.0 + theta * theta).sqrt();
+            z0 = z_r + w / (kb * l);
+            theta = 12.0 * w * xc / (kb * l.powi(3));
+        }
+        let (z, t) = (sol.shoe_sinkage_m[0], sol.shoe_pitch_rad[0].tan());
+        println!(
+            "e {e:+.2} m: sinkage {:.6} mm (closed form {:.6} mm), slope {t:.6e} (closed form {theta:.6e})",
+            z * 1e3,
+            z0 * 1e3
+        );
+        // The whole pad stays on the line: above the rebound depth, below the memory.
+        let ends = [z - 0.5 * l * t.abs(), z + 0.5 * l * t.abs()];
+        assert!(ends[0] > z_r && ends[1] < z_m, "e {e}: {ends:?}");
+        assert!((z - z0).abs() < 1e-9 * (z0 - z_r), "e {e}: {z} vs {z0}");
+        assert!(
+            (t - theta).abs() <= 2e-3 * theta.abs() + 1e-12,
+            "e {e}: {t} vs {theta}"
+        );
+    }
+}
+
 /// (3c) The chain's phase: in quarter-pitch steps of `shoe_offset_m`, on sandy loam, the range of
 /// the mean sinkage, the largest pad pressure and the hull's pitch, pitching shoes (printed; the
 /// soil carries the weight within 1e-6 at every phase).
@@ -732,6 +849,66 @@ fn on_a_very_stiff_soil_the_loads_are_the_statics_with_the_track() {
         );
         assert!(rel(eq.soil_force_n, eq.weight_n) < 1e-6);
     }
+}
+
+/// (8c) The creep's first position is the vehicle at rest on the undisturbed soil: the remembering
+/// shoes' midpoint rule over 32 fixed points against the graded 16-point Gauss rule of the rest
+/// reference (at the rigid ground's loop, as the creep holds it): the two rules differ by some
+/// `1/N²` of the pads' moments, so the mean sinkage within 1e-3 and the hull within 0.02 mm. One
+/// step on, the soil carries the weight and the hull has not risen. Bad creep inputs are errors.
+#[test]
+fn the_creep_starts_from_the_rest_on_undisturbed_soil() {
+    let sc = scene("m113-double-pin");
+    let s = soil("sandy_loam_lll_15");
+    let rest = solve_on_soil_with_defaults(&sc, &s);
+    let pitch = sc.track.as_ref().unwrap().pitch_m;
+    let options = CreepOptions {
+        distance_m: pitch / 8.0,
+        step_m: pitch / 8.0,
+        strand_tensions: None,
+        shoe_offset_m: 0.0,
+    };
+    let creep = creep_on_soil(&sc, &s, &options, |_| {}).unwrap();
+    assert_eq!(creep.steps.len(), 2);
+    let first = &creep.steps[0].equilibrium;
+    println!(
+        "M113 on sandy loam: mean sinkage {:.3} mm (rest {:.3} mm), hull {:.3} mm ({:.3} mm), then {:.3} mm and hull {:.3} mm one step on",
+        first.mean_sinkage_m * 1e3,
+        rest.mean_sinkage_m * 1e3,
+        first.hull_sinkage_m * 1e3,
+        rest.hull_sinkage_m * 1e3,
+        creep.steps[1].equilibrium.mean_sinkage_m * 1e3,
+        creep.steps[1].equilibrium.hull_sinkage_m * 1e3
+    );
+    assert!(rel(first.mean_sinkage_m, rest.mean_sinkage_m) < 1e-3);
+    assert!((first.hull_sinkage_m - rest.hull_sinkage_m).abs() < 0.02e-3);
+    assert!(rel(first.soil_force_n, first.weight_n) < 1e-6);
+    let next = &creep.steps[1].equilibrium;
+    assert!(next.hull_sinkage_m >= first.hull_sinkage_m - 1e-6);
+    assert!(rel(next.soil_force_n, next.weight_n) < 1e-6);
+    for bad in [
+        CreepOptions {
+            step_m: 0.0,
+            ..options
+        },
+        CreepOptions {
+            distance_m: f64::NAN,
+            ..options
+        },
+        CreepOptions {
+            shoe_offset_m: f64::INFINITY,
+            ..options
+        },
+    ] {
+        assert!(matches!(
+            creep_on_soil(&sc, &s, &bad, |_| {}),
+            Err(StaticsError::NoEquilibrium(_))
+        ));
+    }
+}
+
+fn solve_on_soil_with_defaults(sc: &Scene, s: &Soil) -> SoilTrackEquilibrium {
+    tracksim_statics::bekker_track::solve_on_soil_with(sc, s, &SoilTrackOptions::default()).unwrap()
 }
 
 /// (4) NaN and degenerate inputs are errors, never NaN results.

@@ -93,7 +93,14 @@
 //! Newton on the wheel sinkages (finite-difference Jacobian, line search) then makes every
 //! reaction equal the wheel's push from its arm. Non-finite values never count as converged.
 //!
-//! Not modelled: unloading (`K_e`; the load is monotonic), shear and the soil's horizontal force
+//! **Creeping** ([`creep_on_soil`], module `creep`): the same vehicle moved forward a fraction of
+//! a pitch at a time at zero slip, each position at rest on the soil the earlier ones left. The
+//! shoes stay on the ground, so each keeps a memory of the deepest depth at [`MEMORY_POINTS`]
+//! fixed points along its pad ([`SoilMemory`]); there the soil answers on its
+//! unloading–reloading line (`K_e`) below the memory, on Bekker's loading branch past it
+//! ([`solve_ground_run_remembering`]; the pad by the midpoint rule over those points).
+//!
+//! Not modelled at rest: unloading (`K_e`; the load is monotonic), shear and the soil's horizontal force
 //! (and the contact force's horizontal part on a tilted pad), the strands' shoes beyond the wrapped
 //! ones, bulldozing, the loop's geometry at the sunk pose beyond the ground run's take-up (the
 //! track's forces are the rigid-ground ones with that take-up). On a very stiff soil the pitching chain is not the statics with the track: pinned links
@@ -108,6 +115,10 @@
 //! the same mean sinkage on the M113 and on dry sand, 5–30 % more on the paper vehicle and the
 //! hybrid on sandy loam and clay, 4–15 mm more hull sinkage and 3–20 % more peak pad pressure
 //! (docs/soil.md). One solve takes about 0.3–2 s (release).
+
+mod creep;
+
+pub use creep::{CreepOptions, SoilCreep, SoilCreepStep, SoilMemory, creep_on_soil};
 
 use nalgebra::{Vector2, Vector3};
 use tracksim_scene::{Scene, Side, Station, Vehicle};
@@ -578,6 +589,35 @@ struct ShoeSoil {
     wet: f64,
 }
 
+/// The soil at a point that remembers the depth `z_m` (0: undisturbed), at depth `d`, per unit
+/// length along x: force, energy (the force's integral over depth) and stiffness. At or below the
+/// memory, Bekker's loading branch `kb·dⁿ`; above it, the unloading–reloading line of slope
+/// `ke_b = K_e·b` from the remembered force `kb·z_mⁿ`, down to zero at the rebound depth
+/// `z_m − kb·z_mⁿ/ke_b`. Continuous and non-decreasing in `d`, so the energy stays convex.
+fn remembered_soil(kb: f64, n: f64, ke_b: f64, z_m: f64, d: f64) -> (f64, f64, f64) {
+    let z_m = z_m.max(0.0);
+    let f_m = kb * z_m.powf(n);
+    if d >= z_m {
+        if d <= 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        let f = kb * d.powf(n);
+        let e = 0.5 * f_m * f_m / ke_b + (d * f - z_m * f_m) / (n + 1.0);
+        (f, e, n * f / d)
+    } else {
+        let u = d - (z_m - f_m / ke_b);
+        if u <= 0.0 {
+            (0.0, 0.0, 0.0)
+        } else {
+            (ke_b * u, 0.5 * ke_b * u * u, ke_b)
+        }
+    }
+}
+
+/// Points along each pad at which [`SoilMemory`] keeps the soil's deepest depth (the midpoints of
+/// equal parts of the pad).
+pub const MEMORY_POINTS: usize = 32;
+
 /// The ground run as a chain of rigid pitching links: shoe `k` runs between pins `k` and `k + 1`
 /// (depths `y`), the pins at the midpoints between the shoe centres (the end pins half a spacing
 /// beyond the end shoes; a lone shoe's at its pad's ends).
@@ -594,10 +634,15 @@ struct Links<'a> {
     stiffness: f64,
     gx: Vec<f64>,
     gw: Vec<f64>,
+    /// The soil's memory under each shoe ([`MEMORY_POINTS`] depths along its pad, +x first:
+    /// [`SoilMemory`]); `None`: the undisturbed soil, Bekker's loading branch everywhere.
+    memory: Option<&'a [Vec<f64>]>,
+    /// `K_e·b`: the unloading–reloading force per unit length along x per unit depth, N/m².
+    unloading_kb: f64,
 }
 
 impl<'a> Links<'a> {
-    fn new(chain: &Chain<'a>) -> Links<'a> {
+    fn new(chain: &Chain<'a>, memory: Option<&'a [Vec<f64>]>, unloading_kb: f64) -> Links<'a> {
         let run = chain.run;
         let x = &run.shoe_x_m;
         let m = x.len();
@@ -627,6 +672,8 @@ impl<'a> Links<'a> {
             stiffness: chain.soil_stiffness(chain.z_scale),
             gx,
             gw,
+            memory,
+            unloading_kb,
         }
     }
 
@@ -654,6 +701,9 @@ impl<'a> Links<'a> {
     /// Gauss–Legendre over its submerged part (graded `t = τ²` towards a surface crossing, so the
     /// `dⁿ` edge is resolved; exact for `n` = 1).
     fn soil(&self, k: usize, y: &[f64]) -> ShoeSoil {
+        if let Some(memory) = self.memory {
+            return self.soil_remembering(k, y, &memory[k]);
+        }
         let l = self.run.pad_length_m;
         let (da, db) = (self.depth(k, -0.5 * l, y), self.depth(k, 0.5 * l, y));
         let mut out = ShoeSoil {
@@ -702,6 +752,51 @@ impl<'a> Links<'a> {
             }
         }
         out
+    }
+
+    /// The soil on shoe `k` where it remembers the depths `memory_m` (at the midpoints of equal
+    /// parts of the pad, +x first): each point on [`remembered_soil`]'s law, by the midpoint rule
+    /// (the points stay where they are on the ground, so each keeps its own memory).
+    fn soil_remembering(&self, k: usize, y: &[f64], memory_m: &[f64]) -> ShoeSoil {
+        let l = self.run.pad_length_m;
+        let h = l / memory_m.len() as f64;
+        let mut out = ShoeSoil {
+            energy: 0.0,
+            pin_force: [0.0; 2],
+            hessian: [[0.0; 2]; 2],
+            force: 0.0,
+            wet: 0.0,
+        };
+        for (i, &z_m) in memory_m.iter().enumerate() {
+            let s = self.shape(k, (i as f64 + 0.5) * h - 0.5 * l);
+            let d = s[0] * y[k] + s[1] * y[k + 1];
+            let (f, e, df) = remembered_soil(self.kb, self.n, self.unloading_kb, z_m, d);
+            if f <= 0.0 {
+                continue;
+            }
+            out.wet += 1.0 / memory_m.len() as f64;
+            out.energy += h * e;
+            out.force += h * f;
+            for i in 0..2 {
+                out.pin_force[i] += h * f * s[i];
+                for j in 0..2 {
+                    out.hessian[i][j] += h * df * s[i] * s[j];
+                }
+            }
+        }
+        out
+    }
+
+    /// The soil's pressure at shoe `k`'s deeper pad end, Pa.
+    fn peak_pressure(&self, k: usize, y: &[f64]) -> f64 {
+        let half = 0.5 * self.run.pad_length_m;
+        let (da, db) = (self.depth(k, -half, y), self.depth(k, half, y));
+        let (d, end) = if db > da { (db, 1) } else { (da, 0) };
+        let z_m = self.memory.map_or(0.0, |m| {
+            let m = &m[k];
+            if end == 1 { m[m.len() - 1] } else { m[0] }
+        });
+        remembered_soil(self.kb, self.n, self.unloading_kb, z_m, d).0 / self.run.width_m
     }
 
     /// The gap of contact `c` at pins `y` (the pad's top face against the wheel's circle: the
@@ -998,6 +1093,52 @@ pub fn solve_ground_run_with(
     model: ShoeModel,
     law: impl Fn(usize, f64) -> Result<WheelState, StaticsError>,
 ) -> Result<GroundRunSolution, StaticsError> {
+    solve_ground_run_inner(run, soil, wheels, model, None, law)
+}
+
+/// [`solve_ground_run`] (pitching shoes) on a soil that remembers: `memory_m[k]` holds the deepest
+/// depth so far at each of the points along shoe `k`'s pad (equal parts, +x first; all zero: the
+/// undisturbed soil). Where a pad is less deep, the soil answers on its unloading–reloading line
+/// (`K_e`, [`Soil::unloading_stiffness_pa_per_m`]) from the pressure it remembers.
+pub fn solve_ground_run_remembering(
+    run: &GroundRun,
+    soil: &Soil,
+    wheels: &[RunWheel],
+    memory_m: &[Vec<f64>],
+    law: impl Fn(usize, f64) -> Result<WheelState, StaticsError>,
+) -> Result<GroundRunSolution, StaticsError> {
+    solve_ground_run_inner(run, soil, wheels, ShoeModel::Pitching, Some(memory_m), law)
+}
+
+fn solve_ground_run_inner(
+    run: &GroundRun,
+    soil: &Soil,
+    wheels: &[RunWheel],
+    model: ShoeModel,
+    memory: Option<&[Vec<f64>]>,
+    law: impl Fn(usize, f64) -> Result<WheelState, StaticsError>,
+) -> Result<GroundRunSolution, StaticsError> {
+    if let Some(memory) = memory {
+        let k_e = soil.unloading_stiffness_pa_per_m;
+        if model != ShoeModel::Pitching {
+            return Err(invalid("the soil's memory needs pitching shoes"));
+        }
+        if memory.len() != run.shoe_x_m.len()
+            || memory
+                .iter()
+                .any(|m| m.is_empty() || m.iter().any(|z| !z.is_finite()))
+        {
+            return Err(invalid(format!(
+                "the soil's memory needs finite depths at one or more points of each of the {} shoes",
+                run.shoe_x_m.len()
+            )));
+        }
+        if !(k_e.is_finite() && k_e > 0.0) {
+            return Err(invalid(format!(
+                "the soil's unloading stiffness must be positive and finite, got {k_e}"
+            )));
+        }
+    }
     for w in wheels {
         if !(w.radius_m.is_finite() && w.radius_m > 0.0) {
             return Err(invalid(format!(
@@ -1026,7 +1167,11 @@ pub fn solve_ground_run_with(
         .iter()
         .map(|w| (w / (chain.area * chain.modulus)).powf(1.0 / chain.n))
         .collect();
-    let links = Links::new(&chain);
+    let links = Links::new(
+        &chain,
+        memory,
+        soil.unloading_stiffness_pa_per_m * run.width_m,
+    );
     // The inner state: the level shoes' sinkages, or the pins' depths and each shoe's contact
     // reaction.
     let start: Vec<f64> = match model {
@@ -1265,18 +1410,12 @@ fn finish_any(
         }
         ShoeModel::Pitching => {
             let y = &state[..=m];
-            let half = 0.5 * chain.run.pad_length_m;
             let z: Vec<f64> = (0..m).map(|k| links.depth(k, 0.0, y)).collect();
             let p = (0..m)
                 .map(|k| links.soil(k, y).force / chain.area)
                 .collect();
             let pitch = (0..m).map(|k| links.slope(k, y).atan()).collect();
-            let peak = (0..m)
-                .map(|k| {
-                    let d = links.depth(k, -half, y).max(links.depth(k, half, y));
-                    chain.soil_force(d) / chain.area
-                })
-                .collect();
+            let peak = (0..m).map(|k| links.peak_pressure(k, y)).collect();
             (z, p, pitch, peak, y.to_vec())
         }
     };
@@ -1314,6 +1453,11 @@ pub struct SoilTrackSide {
     pub side: Side,
     /// Shoe centres along world x, front first, m.
     pub shoe_x_m: Vec<f64>,
+    /// Each shoe's index `j` on the ground's grid: its centre stands at `j` pitches from the
+    /// ground run's midpoint shifted by [`SoilTrackOptions::shoe_offset_m`]. A vehicle that creeps
+    /// forward by `D` with its offset less by `D` finds the same ground under the same index
+    /// ([`SoilMemory`], [`creep_on_soil`]).
+    pub shoe_grid_index: Vec<i64>,
     /// Depth of each shoe's ground face below the undisturbed surface, m.
     pub shoe_sinkage_m: Vec<f64>,
     /// The soil's force on each shoe over its pad area (its mean pressure), Pa.
@@ -1424,6 +1568,10 @@ struct SideData {
     /// Indices of the side's stations in the vehicle, front first.
     index: Vec<usize>,
     run: GroundRun,
+    /// Each shoe's index on the ground's grid ([`SoilTrackSide::shoe_grid_index`]).
+    grid_index: Vec<i64>,
+    /// The soil's memory under each shoe (`None`: undisturbed).
+    memory: Option<Vec<Vec<f64>>>,
     wheels: Vec<RunWheel>,
     /// World forces of the track on each of the side's wheels (strands, wraps), N.
     strand_world: Vec<Vector3<f64>>,
@@ -1480,13 +1628,20 @@ impl Problem<'_> {
     }
 
     fn side(&self, d: &SideData, pose: &HullPose) -> Result<SideSolution, StaticsError> {
-        let run = solve_ground_run_with(&d.run, self.soil, &d.wheels, self.shoe_model, |j, s| {
-            let (_, push, x) = self.wheel(d, j, s, pose)?;
-            Ok(WheelState {
-                load_n: push,
-                x_m: x,
-            })
-        })?;
+        let run = solve_ground_run_inner(
+            &d.run,
+            self.soil,
+            &d.wheels,
+            self.shoe_model,
+            d.memory.as_deref(),
+            |j, s| {
+                let (_, push, x) = self.wheel(d, j, s, pose)?;
+                Ok(WheelState {
+                    load_n: push,
+                    x_m: x,
+                })
+            },
+        )?;
         let wheels = (0..d.index.len())
             .map(|j| {
                 self.wheel(d, j, run.wheel_sinkage_m[j], pose)
@@ -1792,6 +1947,30 @@ fn solve_on_loop(
     nominal: &TrackEquilibrium,
     take_up_m: f64,
 ) -> Result<SoilTrackEquilibrium, StaticsError> {
+    solve_on_loop_remembering(
+        scene, soil, options, shoe_model, rigid, nominal, take_up_m, None,
+    )
+}
+
+/// A soil that remembers, and where the hull's Newton starts (`None`: the rigid ground's pose).
+struct Remembering<'a> {
+    memory: &'a SoilMemory,
+    start: Option<HullPose>,
+}
+
+/// [`solve_on_loop`] on a soil that remembers ([`Remembering`]; `None`: undisturbed).
+#[allow(clippy::too_many_arguments)]
+fn solve_on_loop_remembering(
+    scene: &Scene,
+    soil: &Soil,
+    options: &SoilTrackOptions,
+    shoe_model: ShoeModel,
+    rigid: &TrackEquilibrium,
+    nominal: &TrackEquilibrium,
+    take_up_m: f64,
+    remembering: Option<&Remembering>,
+) -> Result<SoilTrackEquilibrium, StaticsError> {
+    let memory = remembering.map(|r| r.memory);
     let track = scene.track.as_ref().expect("a tracked scene");
     let vehicle = &scene.vehicle;
     let rpose = rigid.equilibrium.pose;
@@ -1834,8 +2013,20 @@ fn solve_on_loop(
         let mid = 0.5 * (x_hi + x_lo) + options.shoe_offset_m;
         let j_hi = ((x_hi + p - mid) / p).floor() as i64;
         let j_lo = ((x_lo - p - mid) / p).ceil() as i64;
-        let shoe_x_m: Vec<f64> = (j_lo..=j_hi).rev().map(|j| mid + j as f64 * p).collect();
+        let grid_index: Vec<i64> = (j_lo..=j_hi).rev().collect();
+        let shoe_x_m: Vec<f64> = grid_index.iter().map(|&j| mid + j as f64 * p).collect();
         let n_shoes = shoe_x_m.len();
+        let memory = memory.map(|m| {
+            grid_index
+                .iter()
+                .map(|j| {
+                    m.sides[k]
+                        .get(j)
+                        .cloned()
+                        .unwrap_or_else(|| vec![0.0; MEMORY_POINTS])
+                })
+                .collect()
+        });
         let tension = 0.5 * (report.ground_run_tension_n[0] + report.ground_run_tension_n[1]);
         let run = GroundRun {
             shoe_weight_n: vec![report.ground_run_weight_n / n_shoes as f64; n_shoes],
@@ -1887,6 +2078,8 @@ fn solve_on_loop(
             side,
             index,
             run,
+            grid_index,
+            memory,
             wheels,
             strand_world,
             gear,
@@ -1901,7 +2094,8 @@ fn solve_on_loop(
         sides,
         gear_masses,
     };
-    let x0 = Vector3::new(rpose.clearance_m, rpose.pitch_rad, rpose.roll_rad);
+    let start = remembering.and_then(|r| r.start).unwrap_or(rpose);
+    let x0 = Vector3::new(start.clearance_m, start.pitch_rad, start.roll_rad);
     let (x, eval, iterations) = newton(
         x0,
         1e-10,
@@ -1938,6 +2132,7 @@ fn solve_on_loop(
         out_sides.push(SoilTrackSide {
             side: d.side,
             shoe_x_m: d.run.shoe_x_m.clone(),
+            shoe_grid_index: d.grid_index.clone(),
             shoe_sinkage_m: sol.run.shoe_sinkage_m.clone(),
             shoe_pressure_pa: sol.run.shoe_pressure_pa.clone(),
             shoe_peak_pressure_pa: sol.run.shoe_peak_pressure_pa.clone(),
