@@ -16,6 +16,7 @@
 use rapier3d_f64::prelude::*;
 
 use super::sensors::{self, ChainForces};
+use super::shoe::pressing_force_n;
 use super::side::TrackSide;
 use crate::bodies::side_letter;
 use crate::station::RoadStation;
@@ -287,18 +288,6 @@ pub(crate) fn wheels_on_shoes(
         }
     }
     out
-}
-
-/// The force with which `pair`'s contacts in the last step pressed on `shoe`, one of its
-/// colliders, along `-normal` (the shoe's outward normal `normal`: positive when pressing in), N.
-pub(crate) fn pressing_force_n(
-    pair: &ContactPair,
-    shoe: ColliderHandle,
-    normal: Vector,
-    dt: f64,
-) -> f64 {
-    let sign = if pair.collider2 == shoe { 1.0 } else { -1.0 };
-    -(pair.total_impulse() * (sign / dt)).dot(normal)
 }
 
 /// Which part of its loop shoe `k` (0-based) is in now.

@@ -206,3 +206,15 @@ pub(crate) fn plane_angle(
     let x = hr.inverse() * (*world.bodies[body].rotation() * Vector::X);
     x.z.atan2(x.x)
 }
+
+/// The force with which `pair`'s contacts in the last step pressed on `shoe`, one of its
+/// colliders, along `-normal` (the shoe's outward normal `normal`: positive when pressing in), N.
+pub(crate) fn pressing_force_n(
+    pair: &ContactPair,
+    shoe: ColliderHandle,
+    normal: Vector,
+    dt: f64,
+) -> f64 {
+    let sign = if pair.collider2 == shoe { 1.0 } else { -1.0 };
+    -(pair.total_impulse() * (sign / dt)).dot(normal)
+}

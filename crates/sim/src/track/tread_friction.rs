@@ -14,7 +14,7 @@ use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::*;
 
 use crate::station::RoadStation;
-use crate::track::pad::pressing_force_n;
+use crate::track::shoe::pressing_force_n;
 
 /// The motor's damping, N·s/m: stiff enough that the friction acts as a velocity lock. Friction
 /// regularised at 1 cm/s (damping µ·N / 0.01 m/s) let the M113 on dry sand creep sideways and not
