@@ -1826,31 +1826,30 @@ fn solve_with_take_up(
         if g0.abs() <= TAKE_UP_TOL_M {
             return Ok(eq);
         }
-        let Ok(rigid) = loop_with_take_up(scene, x1) else {
+        let (x, eq1, g1) = match loop_with_take_up(scene, x1) {
+            Ok(rigid) => {
+                let (eq1, g1) = at(x1, &rigid)?;
+                (x1, eq1, g1)
+            }
             // Past the tensioner's travel: if the take-up there still asks for more, the loop
             // ends on the travel's end.
-            let (x_end, rigid_end) = travel_end_take_up_m(scene, x0, x1)?;
-            let (eq_end, g_end) = at(x_end, &rigid_end)?;
-            if g_end > 0.0 {
-                return solve_at_travel_end(
-                    scene, soil, options, shoe_model, nominal, x_end, &rigid_end,
-                );
+            Err(_) => {
+                let (x_end, rigid_end) = travel_end_take_up_m(scene, x0, x1)?;
+                let (eq_end, g_end) = at(x_end, &rigid_end)?;
+                if g_end > 0.0 {
+                    return solve_at_travel_end(
+                        scene, soil, options, shoe_model, nominal, x_end, &rigid_end,
+                    );
+                }
+                (x_end, eq_end, g_end)
             }
-            (eq, x1) = (eq_end, x_end);
-            if g_end.abs() <= TAKE_UP_TOL_M {
-                return Ok(eq);
-            }
-            let x2 = secant_step(x0, g0, x1, g_end, x1 + g_end);
-            (x0, g0, x1) = (x1, g_end, x2.max(0.0));
-            continue;
         };
-        let (eq1, g1) = at(x1, &rigid)?;
         eq = eq1;
         if g1.abs() <= TAKE_UP_TOL_M {
             return Ok(eq);
         }
-        let x2 = secant_step(x0, g0, x1, g1, x1 + g1);
-        (x0, g0, x1) = (x1, g1, x2.max(0.0));
+        let x2 = secant_step(x0, g0, x, g1, x + g1);
+        (x0, g0, x1) = (x, g1, x2.max(0.0));
     }
     Err(invalid(
         "the chain taken up by the sunk ground run did not converge in 12 rounds",
