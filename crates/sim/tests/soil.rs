@@ -138,8 +138,10 @@ fn at_defaults(mut scene: Scene) -> Scene {
 /// 0.5 % (Newton at rest). The mean sinkage is printed beside the uniform track's `z_0`, and the
 /// share of the load below the soil's memory; neither is asserted (docs/soil.md, "Sinkage against
 /// the uniform track", "The loading path and the soil's memory"). At the solver's defaults
-/// ([`at_defaults`]). Measured (release): settled at 2.85–6.94 s, soil reaction within 0.015 %,
-/// pins 0.043–0.131 mm, load below memory 0–57 %.
+/// ([`at_defaults`]). Every report carries the 2D reference (the hybrid's on dry sand and clay
+/// from its tensioner's end of travel), and the hull stands within issue 21's 5 mm of it.
+/// Measured (release): settled at 2.85–6.94 s, soil reaction within 0.015 %, pins 0.043–0.131 mm,
+/// load below memory 0–57 %, hull −4.2 … +3.5 mm from the reference.
 #[test]
 fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() {
     let cases: Vec<(&str, &str)> = [
@@ -178,6 +180,19 @@ fn every_tracked_vehicle_settles_on_each_soil_and_the_soil_carries_its_weight() 
                         );
                         if !r.settled || rel.abs() > 0.005 {
                             failures.push(format!("{v} on {soil}: reaction {rel:+.5}, {d:?}"));
+                        }
+                        match &soil_r.vs_reference {
+                            None => failures.push(format!("{v} on {soil}: no 2D reference")),
+                            Some(vs) => {
+                                println!(
+                                    "{v:>20} on {soil:>20}: against the 2D reference, hull {:+.1} mm, mean sinkage {:+.1} %",
+                                    1e3 * vs.hull_sinkage_diff_m,
+                                    100.0 * vs.mean_sinkage_rel
+                                );
+                                if vs.hull_sinkage_diff_m.abs() > 5e-3 {
+                                    failures.push(format!("{v} on {soil}: hull {vs:?}"));
+                                }
+                            }
                         }
                     }
                     failures
