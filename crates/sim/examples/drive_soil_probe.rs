@@ -10,9 +10,13 @@
 //! at those (a driven loop). It writes `soil-drive-vs-creep.csv` and `.png`: the hull's drop and
 //! pitch and the loaded shoes' mean sinkage along the distance, and the soil's memory along the
 //! left track at the end (the simulation's nodes under the track's width, the reference's points
-//! under its shoes), each against the ground's x from the hull's start.
+//! under its shoes), each against the ground's x from the hull's start. `FONT` names the
+//! figure's TrueType font (default DejaVu Sans); `REPLOT=1` only redraws the figure from the
+//! directory's CSV.
 //!
 //! `cargo run --release -p tracksim-sim --example drive_soil_probe -- scenes/drive/heavy-6wheel-hybrid-drive-sandy-loam.toml [OUT_DIR]`
+
+mod common;
 
 use plotters::prelude::*;
 use tracksim_statics::bekker_track::{CreepOptions, SoilCreep, creep_on_soil};
@@ -38,6 +42,22 @@ fn main() -> Res {
         .unwrap_or("scenes/drive/heavy-6wheel-hybrid-drive-sandy-loam.toml".into());
     let out_dir = std::env::args().nth(2);
     let every: f64 = env("EVERY").unwrap_or(1.0);
+    if let Some(dir) = &out_dir {
+        common::register_sans_serif(
+            &std::env::var("FONT").unwrap_or_else(|_| common::DEFAULT_FONT.into()),
+        )?;
+        if std::env::var("REPLOT").is_ok_and(|v| v == "1") {
+            let (name, sim, refs) = read_csv(&format!("{dir}/soil-drive-vs-creep.csv"))?;
+            plot(
+                &format!("{dir}/soil-drive-vs-creep.png"),
+                &name,
+                &sim,
+                &refs,
+            )?;
+            println!("wrote {dir}/soil-drive-vs-creep.png");
+            return Ok(());
+        }
+    }
     let scene = tracksim_scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let drive = scene.drive.expect("a [drive] section");
     let track = scene.track.clone().expect("a tracked scene");
@@ -80,10 +100,10 @@ fn main() -> Res {
     });
     if let Some(dir) = out_dir {
         std::fs::create_dir_all(&dir)?;
-        let mut labels = vec!["2D reference creeping, rest tensions".to_string()];
+        let mut labels = vec!["2D reference creeping: rest tensions".to_string()];
         if let Some(d) = driven {
             labels.push(format!(
-                "2D reference creeping, strands {:.0}/{:.0} kN",
+                "2D reference creeping: strands {:.0}/{:.0} kN",
                 d.left.top_n * 1e-3,
                 d.left.bottom_n * 1e-3
             ));
@@ -93,7 +113,12 @@ fn main() -> Res {
             .zip(labels)
             .map(|(c, l)| (l, creep_series(c), creep_memory(c)))
             .collect();
-        write_csv(&format!("{dir}/soil-drive-vs-creep.csv"), &sim, &refs)?;
+        write_csv(
+            &format!("{dir}/soil-drive-vs-creep.csv"),
+            &scene.name,
+            &sim,
+            &refs,
+        )?;
         plot(
             &format!("{dir}/soil-drive-vs-creep.png"),
             &scene.name,
@@ -258,9 +283,9 @@ fn creep_memory(c: &SoilCreep) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn write_csv(file: &str, sim: &SimDrive, refs: &[Creep]) -> Res {
+fn write_csv(file: &str, scene: &str, sim: &SimDrive, refs: &[Creep]) -> Res {
     let mut out =
-        String::from("source,what,x_m,hull_drop_mm,pitch_deg,mean_sinkage_mm,memory_mm\n");
+        format!("# {scene}\nsource,what,x_m,hull_drop_mm,pitch_deg,mean_sinkage_mm,memory_mm\n");
     let mut series = |name: &str, s: &[Sample]| {
         for p in s {
             out += &format!(
@@ -283,6 +308,60 @@ fn write_csv(file: &str, sim: &SimDrive, refs: &[Creep]) -> Res {
     }
     std::fs::write(file, out)?;
     Ok(())
+}
+
+/// The scene's name, the simulation and the creeps, back from [`write_csv`]'s file.
+fn read_csv(file: &str) -> Res<(String, SimDrive, Vec<Creep>)> {
+    let text = std::fs::read_to_string(file).map_err(|e| format!("{file}: {e}"))?;
+    let mut lines = text.lines();
+    let name = lines
+        .next()
+        .and_then(|l| l.strip_prefix("# "))
+        .ok_or_else(|| format!("{file}: no '# scene' first line"))?
+        .to_string();
+    let mut sim = SimDrive {
+        series: Vec::new(),
+        memory: Vec::new(),
+    };
+    let mut refs: Vec<Creep> = Vec::new();
+    for (k, line) in lines.skip(1).enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let bad = || format!("{file}: line {}: {line}", k + 3);
+        if f.len() != 7 {
+            return Err(bad().into());
+        }
+        let num = |i: usize| f[i].parse::<f64>().map_err(|_| bad());
+        let (source, what) = (f[0], f[1]);
+        let target = if source == "simulation" {
+            None
+        } else {
+            Some(match refs.iter().position(|r| r.0 == source) {
+                Some(i) => i,
+                None => {
+                    refs.push((source.to_string(), Vec::new(), Vec::new()));
+                    refs.len() - 1
+                }
+            })
+        };
+        match what {
+            "series" => {
+                let p = (num(2)?, num(3)?, num(4)?, num(5)?);
+                match target {
+                    None => sim.series.push(p),
+                    Some(i) => refs[i].1.push(p),
+                }
+            }
+            "memory" => {
+                let p = (num(2)?, num(6)?);
+                match target {
+                    None => sim.memory.push(p),
+                    Some(i) => refs[i].2.push(p),
+                }
+            }
+            _ => return Err(bad().into()),
+        }
+    }
+    Ok((name, sim, refs))
 }
 
 fn plot(file: &str, scene: &str, sim: &SimDrive, refs: &[Creep]) -> Res {

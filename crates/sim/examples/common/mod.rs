@@ -4,17 +4,30 @@
 use plotters::style::{FontStyle, register_font};
 
 /// Read `[OUT_DIR] [FONT.ttf]` from the command line, register the font as plotters'
-/// `sans-serif`, create the output folder and return it.
+/// `sans-serif`, create the output folder and return it. Not every example takes its output so.
+#[allow(dead_code)]
 pub fn figure_output() -> Result<String, Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let out = args.next().unwrap_or_else(|| "docs/img".into());
-    let font = args
-        .next()
-        .unwrap_or_else(|| "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf".into());
-    let bytes: &'static [u8] = Box::leak(std::fs::read(&font)?.into_boxed_slice());
-    register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| "bad font")?;
+    let font = args.next().unwrap_or_else(|| DEFAULT_FONT.into());
+    register_sans_serif(&font)?;
     std::fs::create_dir_all(&out)?;
     Ok(out)
+}
+
+/// The default font of the figures.
+pub const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+/// Register the TrueType font at `path` as plotters' `sans-serif`.
+pub fn register_sans_serif(path: &str) -> Result<(), Box<dyn std::error::Error>> {
+    let bytes: &'static [u8] = Box::leak(
+        std::fs::read(path)
+            .map_err(|e| format!("{path}: {e}"))?
+            .into_boxed_slice(),
+    );
+    register_font("sans-serif", FontStyle::Normal, bytes)
+        .map_err(|_| format!("{path}: bad font"))?;
+    Ok(())
 }
 
 /// The median of `v` (NaN when empty). Not every example takes medians.
