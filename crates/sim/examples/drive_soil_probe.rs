@@ -19,7 +19,9 @@
 mod common;
 
 use plotters::prelude::*;
-use tracksim_statics::bekker_track::{CreepOptions, SoilCreep, creep_on_soil};
+use tracksim_statics::bekker_track::{
+    CreepOptions, SoilCreep, creep_on_soil, memory_point_offset_m,
+};
 use tracksim_statics::{PerSideStrandTensions, StrandTensions};
 
 type Res<T = ()> = Result<T, Box<dyn std::error::Error>>;
@@ -273,12 +275,11 @@ fn creep_memory(c: &SoilCreep) -> Vec<(f64, f64)> {
     c.memory.sides[0]
         .iter()
         .flat_map(|(&j, points)| {
-            let h = l / points.len() as f64;
-            let centre = c.grid_origin_m + j as f64 * c.pitch_m;
+            let (n, centre) = (points.len(), c.grid_origin_m + j as f64 * c.pitch_m);
             points
                 .iter()
                 .enumerate()
-                .map(move |(p, &z)| (centre + (p as f64 + 0.5) * h - 0.5 * l, 1e3 * z))
+                .map(move |(p, &z)| (centre + memory_point_offset_m(l, n, p), 1e3 * z))
         })
         .collect()
 }

@@ -14,9 +14,9 @@ use std::collections::BTreeMap;
 
 use super::{
     MEMORY_POINTS, Remembering, ShoeModel, SoilTrackEquilibrium, SoilTrackOptions, check_soil,
-    invalid, solve_on_loop_remembering,
+    invalid, loop_at_tensions, memory_point_offset_m, solve_on_loop_remembering,
 };
-use crate::{PerSideStrandTensions, StaticsError, solve_with_track, solve_with_track_tensions};
+use crate::{PerSideStrandTensions, StaticsError, solve_with_track};
 use tracksim_scene::Scene;
 use tracksim_soil::Soil;
 
@@ -49,9 +49,9 @@ impl SoilMemory {
                 let slope = side.shoe_pitch_rad[i].tan();
                 let centre = side.shoe_sinkage_m[i];
                 let points = memory.entry(j).or_insert_with(|| vec![0.0; MEMORY_POINTS]);
-                let h = self.pad_length_m / points.len() as f64;
+                let n = points.len();
                 for (p, z) in points.iter_mut().enumerate() {
-                    let xi = (p as f64 + 0.5) * h - 0.5 * self.pad_length_m;
+                    let xi = memory_point_offset_m(self.pad_length_m, n, p);
                     *z = z.max(centre + slope * xi);
                 }
             }
@@ -141,20 +141,7 @@ pub fn creep_on_soil(
         .ok_or_else(|| invalid(format!("scene {} has no track", scene.name)))?;
     let rigid = match options.strand_tensions {
         None => solve_with_track(&scene.vehicle, track)?,
-        Some(t) => {
-            let all = [
-                t.left.top_n,
-                t.left.bottom_n,
-                t.right.top_n,
-                t.right.bottom_n,
-            ];
-            if !all.iter().all(|v| v.is_finite() && *v > 0.0) {
-                return Err(invalid(format!(
-                    "the strand tensions must be positive and finite, got {all:?}"
-                )));
-            }
-            solve_with_track_tensions(&scene.vehicle, track, t)?
-        }
+        Some(t) => loop_at_tensions(scene, t)?,
     };
     let steps = (distance_m / step_m).ceil() as usize;
     let mut memory = SoilMemory::new(track.pad_length_m);

@@ -618,6 +618,12 @@ fn remembered_soil(kb: f64, n: f64, ke_b: f64, z_m: f64, d: f64) -> (f64, f64, f
 /// equal parts of the pad).
 pub const MEMORY_POINTS: usize = 32;
 
+/// Where memory point `p` of `points` stands along +x from the centre of a pad `pad_length_m`
+/// long (the midpoint of the pad's `p`-th equal part), m.
+pub fn memory_point_offset_m(pad_length_m: f64, points: usize, p: usize) -> f64 {
+    ((p as f64 + 0.5) / points as f64 - 0.5) * pad_length_m
+}
+
 /// The ground run as a chain of rigid pitching links: shoe `k` runs between pins `k` and `k + 1`
 /// (depths `y`), the pins at the midpoints between the shoe centres (the end pins half a spacing
 /// beyond the end shoes; a lone shoe's at its pad's ends).
@@ -768,7 +774,7 @@ impl<'a> Links<'a> {
             wet: 0.0,
         };
         for (i, &z_m) in memory_m.iter().enumerate() {
-            let s = self.shape(k, (i as f64 + 0.5) * h - 0.5 * l);
+            let s = self.shape(k, memory_point_offset_m(l, memory_m.len(), i));
             let d = s[0] * y[k] + s[1] * y[k + 1];
             let (f, e, df) = remembered_soil(self.kb, self.n, self.unloading_kb, z_m, d);
             if f <= 0.0 {
@@ -787,7 +793,8 @@ impl<'a> Links<'a> {
         out
     }
 
-    /// The soil's pressure at shoe `k`'s deeper pad end, Pa.
+    /// The soil's pressure at shoe `k`'s deeper pad end, Pa. On a remembering soil the end takes the
+    /// memory of the point nearest it, half a point's spacing inside.
     fn peak_pressure(&self, k: usize, y: &[f64]) -> f64 {
         let half = 0.5 * self.run.pad_length_m;
         let (da, db) = (self.depth(k, -half, y), self.depth(k, half, y));
@@ -1747,22 +1754,37 @@ pub fn solve_on_soil_shoes(
                 solve_on_loop(scene, soil, options, shoe_model, &nominal, &nominal, 0.0)
             }
         }
-        Some(t) if t.is_finite() && t > 0.0 => {
+        Some(t) => {
             let s = StrandTensions {
                 top_n: t,
                 bottom_n: t,
             };
-            let rigid = solve_with_track_tensions(
-                vehicle,
-                track,
-                PerSideStrandTensions { left: s, right: s },
-            )?;
+            let rigid = loop_at_tensions(scene, PerSideStrandTensions { left: s, right: s })?;
             solve_on_loop(scene, soil, options, shoe_model, &rigid, &rigid, 0.0)
         }
-        Some(t) => Err(invalid(format!(
-            "the tension must be positive and finite, got {t}"
-        ))),
     }
+}
+
+/// The statics with the track of `scene` on rigid ground at the given strand tensions, each
+/// checked positive and finite.
+fn loop_at_tensions(
+    scene: &Scene,
+    tensions: PerSideStrandTensions,
+) -> Result<TrackEquilibrium, StaticsError> {
+    let t = tensions;
+    let all = [
+        t.left.top_n,
+        t.left.bottom_n,
+        t.right.top_n,
+        t.right.bottom_n,
+    ];
+    if !all.iter().all(|v| v.is_finite() && *v > 0.0) {
+        return Err(invalid(format!(
+            "the strand tensions must be positive and finite, got {all:?}"
+        )));
+    }
+    let track = scene.track.as_ref().expect("a tracked scene");
+    solve_with_track_tensions(&scene.vehicle, track, tensions)
 }
 
 /// The chain that a side's ground run takes up beyond a straight run, m: its links' length along
